@@ -1,0 +1,173 @@
+# Default study: what `snakemake --cores 2` runs. All five cases of the study
+# (config/cases.tsv) and every figure, at a laptop scale. Every reduction
+# against the physical system is listed under `reductions` and `geometry` and
+# is recorded, with the dimensionless groups it changes, in each run.json.
+# SI units throughout.
+
+study:
+  name: default
+  preset: default
+  description: >-
+    Laptop-scale reproduction: the study's extruder scaled to a 60 um outlet,
+    only the tip end of the screws modelled, stiffness reduced beyond the
+    study's factor 1000 and a short simulated time.
+  # Seed of every random choice (insertion); same config and rank count, same result.
+  seed: 20261214
+
+cases: config/cases.tsv
+# Optional sweeps: each adds cases derived from a base case with one parameter
+# varied, e.g. {base: C, parameter: rpm, values: [100, 250]} adds C_rpm100, C_rpm250.
+sweeps: []
+
+formulation:
+  # Experimental formulation (MODEL.md). AM = LiFePO4; BC = polypropylene + carbon nanofibres.
+  components:
+    LFP: {density: 3510.0, mass_fraction: 0.65}  # LiFePO4, 3.51 g/cm3
+    PP: {density: 900.0, mass_fraction: 0.28}  # polypropylene binder, 0.90 g/cm3
+    CNF: {density: 1900.0, mass_fraction: 0.07}  # carbon nanofibres, 1.90 g/cm3
+  am_components: [LFP]
+
+materials:
+  AM:
+    diameter: 10.0e-6  # LFP agglomerates (MODEL.md)
+    # LiFePO4 first-principles elastic constants: E ~ 125 GPa, nu 0.25-0.3
+    # (Maxisch & Ceder, Phys. Rev. B 73, 174112, 2006).
+    youngs_modulus: 1.25e11
+    poisson_ratio: 0.25
+  BC:
+    diameter: 5.0e-6  # binder-carbon, half the AM size so it can form a continuous phase
+    # "Fluid-like solid": soft and nearly incompressible. 0.5 GPa, a third of
+    # solid PP's ~1.5 GPa, for a PP-carbon composite near its melt; nu 0.45
+    # (PP ~0.42, raised towards the incompressible melt). The study's value is unknown.
+    youngs_modulus: 5.0e8
+    poisson_ratio: 0.45
+  wall:
+    # Stainless steel X39CrMo17-1 (MODEL.md).
+    youngs_modulus: 2.0e11
+    poisson_ratio: 0.28
+
+# Contact parameters per type pair. The study's table is not available; each
+# value is chosen as reasoned here. wall-wall is never used (meshes do not
+# collide) but LIGGGHTS needs the full matrix.
+contact:
+  restitution:
+    # LFP agglomerates: inelastic ceramic contacts (typical DEM range 0.3-0.6).
+    AM-AM: 0.5
+    # Any contact with molten polymer dissipates almost all normal energy;
+    # 0.1 stays above LIGGGHTS's lower bound of 0.05.
+    AM-BC: 0.1
+    BC-BC: 0.1
+    AM-wall: 0.5
+    BC-wall: 0.1
+    wall-wall: 0.5
+  friction:
+    AM-AM: 0.5  # rough ceramic agglomerates
+    AM-BC: 0.3  # polymer-coated contact
+    BC-BC: 0.3  # polymer-polymer
+    AM-wall: 0.3  # ceramic on polished steel
+    BC-wall: 0.2  # polymer melt on polished steel
+    wall-wall: 0.3
+  rolling_friction:
+    AM-AM: 0.1  # irregular agglomerates resist rolling
+    AM-BC: 0.05
+    BC-BC: 0.05
+    AM-wall: 0.05
+    BC-wall: 0.05
+    wall-wall: 0.05
+
+# Cohesion energy density (J/m3) sets, chosen per case by name. Values are for
+# the study's stiffness (E/1000); a preset that divides E further divides CED
+# by the same extra factor, keeping the cohesion number CED/E* of the study.
+# Low: CED/E* ~ 0.02 for BC-BC (equilibrium overlap ~0.3 % of R*); high: three
+# times more between AM-BC and BC-BC, standing in for a more viscous melt
+# (lower extrusion temperature). AM-AM carries no binder, hence no cohesion.
+cohesion:
+  low:
+    AM-AM: 0.0
+    AM-BC: 5.0e3
+    BC-BC: 5.0e3
+    AM-wall: 0.0
+    BC-wall: 2.5e3
+    wall-wall: 0.0
+  high:
+    AM-AM: 0.0
+    AM-BC: 1.5e4
+    BC-BC: 1.5e4
+    AM-wall: 0.0
+    BC-wall: 2.5e3
+    wall-wall: 0.0
+
+reductions:
+  # Young's moduli of all materials are divided by this (the study: 1000).
+  # 1e5 gives a 10x larger time step than the study's.
+  stiffness_divisor: 1.0e5
+  # Densities are multiplied by this (1 = physical). Raising it lengthens the
+  # time step as sqrt(factor) but raises inertial stresses by the same factor.
+  density_factor: 1.0
+  notes: >-
+    Stiffness divided by 1e5 (the study: 1e3) with CED scaled alike;
+    screws truncated to their tip end; 0.2 s of simulated time at most.
+
+geometry:
+  lab_parameters: resources/extruder_lab.yaml
+  outlet_diameter: 60.0e-6  # the study's scaled outlet (2000 um in the lab)
+  # Only the tip-end fraction of the screws nearest the die is modelled.
+  keep_length_fraction: 0.25
+  filament_length_diameters: 5.0
+  min_clearance: 2.0e-6  # screw-screw and screw-barrel, below a BC radius
+  resolution: {}
+
+feed:
+  # Time in which the feeder delivers a packed volume equal to the free volume
+  # of the modelled extruder (same feeder for every case).
+  fill_time: 0.2
+  packing_fraction: 0.55
+  velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat
+  # One insertion batch fills at most this share of the inlet block.
+  batch_fill_fraction: 0.1
+  # Sequential feeding (case B): segments per BC-then-AM cycle.
+  sequential_cycle_segments: 10
+
+simulation:
+  rayleigh_fraction: 0.2  # the study: 20 % of the Rayleigh time
+  gravity: 9.81
+  segment_time: 0.005  # simulated time per restartable segment
+  thermo_per_segment: 5
+  max_time: 0.2  # simulated time limit per case
+  mpi_ranks: 1  # measured: 2 ranks are slower than 1 on a 2-vCPU machine
+  neighbor_skin_bc_diameters: 0.25
+  lost_fraction_limit: 0.02  # fail a case losing more than this through walls
+  snapshot_every_segments: 1
+
+steady_state:
+  # Stationary when, over the last `window_segments`, the outlet mass flow of
+  # the two halves differs by at most `flow_tolerance` (relative) and the
+  # outlet AM volume fraction by at most `am_fraction_tolerance` (absolute).
+  window_segments: 8
+  flow_tolerance: 0.1
+  am_fraction_tolerance: 0.05
+  min_particles_out: 200
+
+section:
+  end_margin_diameters: 1.0  # AM diameters cut at each end of the filament section
+
+properties:
+  voxels_per_bc_diameter: 8
+  solver_tolerance: 1.0e-8
+  # Electrical conductivities (S/m). LFP is a poor electronic conductor
+  # (~1e-7 S/m, carbon-free); the BC phase conducts through its carbon
+  # nanofibres (percolated CNF/PP composites: ~1-10 S/m).
+  conductivity_am: 1.0e-7
+  conductivity_bc: 1.0
+  contact_tolerance: 0.02
+  monte_carlo_points: 200000
+  resolution_study: [4, 6, 8]
+
+figures:
+  # Which cases each figure compares (names from the case matrix).
+  fig3_mixing: [A, B, C]
+  fig4_filling: [C, D]
+  fig5_cohesion: [C, D]
+  fig6_speed: [C, E]
+  fig7_coordination: [C, E]
+  movies: true

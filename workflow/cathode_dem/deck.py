@@ -1,0 +1,167 @@
+"""LIGGGHTS input deck of one case, generated from the run plan.
+
+One deck serves the fresh start and every resumed segment: LIGGGHTS
+variables passed on the command line (``-var``) choose between ``create_box``
+and ``read_restart`` (the restart keeps particles, mesh positions and
+insertion state; everything else is re-issued, as LIGGGHTS requires), which
+powders are fed in this segment, and the step to run up to. All numbers come
+from the plan (``runplan.build_plan``); file names are fixed, relative to the
+run's work folder, so nothing from config reaches the deck as free text.
+"""
+
+from __future__ import annotations
+
+from cathode_dem.materials import ATOM_TYPES
+
+TYPE_ORDER = ("AM", "BC", "wall")
+PAIR_STYLE = "model hertz tangential history cohesion sjkr rolling_friction cdt"
+#: Column names of the deck's thermo output, in order (parsed by ``runcontrol``).
+THERMO_COLUMNS = (
+    "step",
+    "time",
+    "atoms",
+    "ke",
+    "v_n_am",
+    "v_n_bc",
+    "v_in_am",
+    "v_in_bc",
+    "v_n_in_am",
+    "v_n_in_bc",
+    "v_out_am",
+    "v_out_bc",
+    "v_n_out_am",
+    "v_n_out_bc",
+    "cpu",
+)
+SNAPSHOT_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "radius")
+
+
+def _num(value: float) -> str:
+    """Format a number for LIGGGHTS: full precision, never locale- or config-dependent text."""
+    return repr(float(value))
+
+
+def _pair_matrix(name: str, values: dict[tuple[str, str], float]) -> str:
+    """A ``property/global ... peratomtypepair`` line over AM, BC, wall (row-major)."""
+    flat = [_num(values[(a, b)]) for a in TYPE_ORDER for b in TYPE_ORDER]
+    return f"fix m_{name} all property/global {name} peratomtypepair 3 " + " ".join(flat)
+
+
+def _per_type(name: str, values: dict[str, float]) -> str:
+    flat = [_num(values[t]) for t in TYPE_ORDER]
+    return f"fix m_{name} all property/global {name} peratomtype " + " ".join(flat)
+
+
+def render_deck(plan: dict) -> str:
+    """The complete LIGGGHTS input of one case (see module docstring for its variables)."""
+    box = " ".join(_num(v) for v in plan["box"])
+    mat = plan["materials"]
+    lines = [
+        f"# LIGGGHTS deck of case {plan['case']} (study {plan['study']}), from cathode_dem.deck",
+        "# variables: resume restart_in upto restart_out snapshot_out feed_am feed_bc",
+        "atom_modify map array",
+        'if "${resume} == 0" then &',
+        '  "atom_style granular" &',
+        '  "boundary f f f" &',
+        '  "newton off" &',
+        '  "units si" &',
+        f'  "processors {plan["processors"]}" &',
+        f'  "region domain block {box} units box" &',
+        '  "create_box 3 domain" &',
+        "else &",
+        '  "read_restart ${restart_in}" &',
+        '  "newton off"',
+        "communicate single vel yes",
+    ]
+    if plan["soft_particles"]:
+        lines.append("soft_particles yes")
+    lines += [
+        f"neighbor {_num(plan['neighbor_skin'])} bin",
+        "neigh_modify delay 0",
+        _per_type("youngsModulus", mat["youngs_modulus"]),
+        _per_type("poissonsRatio", mat["poisson_ratio"]),
+        _pair_matrix("coefficientRestitution", _pairs(mat["restitution"])),
+        _pair_matrix("coefficientFriction", _pairs(mat["friction"])),
+        _pair_matrix("coefficientRollingFriction", _pairs(mat["rolling_friction"])),
+        _pair_matrix("cohesionEnergyDensity", _pairs(mat["cohesion_energy_density"])),
+        f"pair_style gran {PAIR_STYLE}",
+        "pair_coeff * *",
+        f"timestep {_num(plan['dt'])}",
+        f"fix gravity all gravity {_num(plan['gravity'])} vector 0.0 0.0 -1.0",
+    ]
+    wall_type = ATOM_TYPES["wall"]
+    for name in plan["wall_meshes"]:
+        lines.append(
+            f"fix {name} all mesh/surface file meshes/{name}.stl type {wall_type} "
+            "curvature_tolerant yes"
+        )
+    lines.append(
+        f"fix walls all wall/gran {PAIR_STYLE} mesh n_meshes {len(plan['wall_meshes'])} "
+        f"meshes {' '.join(plan['wall_meshes'])}"
+    )
+    for name, screw in plan["screws"].items():
+        origin = " ".join(_num(v) for v in screw["origin"])
+        axis = " ".join(_num(v) for v in screw["axis"])
+        lines.append(
+            f"fix rotate_{name} all move/mesh mesh {name} rotate origin {origin} "
+            f"axis {axis} period {_num(screw['period'])}"
+        )
+    lines.append(f"fix outlet_face all mesh/surface/planar file meshes/outlet.stl type {wall_type}")
+    lines += ["group am type 1", "group bc type 2"]
+    for ptype, seeds in (("AM", plan["seeds"]["AM"]), ("BC", plan["seeds"]["BC"])):
+        key = ptype.lower()
+        lines += [
+            f"fix template_{key} all particletemplate/sphere {seeds[0]} atom_type "
+            f"{ATOM_TYPES[ptype]} density constant {_num(mat['density'][ptype])} "
+            f"radius constant {_num(mat['diameter'][ptype] / 2)} volume_limit 1e-24",
+            f"fix dist_{key} all particledistribution/discrete {seeds[1]} 1 template_{key} 1.0",
+        ]
+    for ptype in ("AM", "BC"):
+        key = ptype.lower()
+        feed = plan["feed"][ptype]
+        block = " ".join(_num(v) for v in feed["block"])
+        lines += [
+            f"region inlet_{key} block {block} units box volume_limit 1e-24",
+            f'if "${{feed_{key}}} == 1" then &',
+            f'  "fix feed_{key} {key} insert/rate/region seed {plan["seeds"][ptype][2]} '
+            f"distributiontemplate dist_{key} nparticles INF massrate {_num(feed['mass_rate'])} "
+            f"insert_every {feed['insert_every']} overlapcheck yes all_in yes "
+            f"vel constant 0.0 0.0 {_num(-plan['feed_velocity'])} "
+            f'region inlet_{key} ntry_mc 10000" &',
+            f'  "variable in_{key} equal f_feed_{key}[2]" &',
+            f'  "variable n_in_{key} equal f_feed_{key}[1]" &',
+            "else &",
+            f'  "variable in_{key} equal 0.0" &',
+            f'  "variable n_in_{key} equal 0"',
+        ]
+    lines += [
+        "fix integrate all nve/sphere",
+        "fix out_am am massflow/mesh mesh outlet_face vec_side 0.0 0.0 -1.0 "
+        "count once delete_atoms yes",
+        "fix out_bc bc massflow/mesh mesh outlet_face vec_side 0.0 0.0 -1.0 "
+        "count once delete_atoms yes",
+        "variable out_am equal f_out_am[1]",
+        "variable out_bc equal f_out_bc[1]",
+        "variable n_out_am equal f_out_am[2]",
+        "variable n_out_bc equal f_out_bc[2]",
+        "variable n_am equal count(am)",
+        "variable n_bc equal count(bc)",
+        f"fix timestep_check all check/timestep/gran {plan['thermo_every']} "
+        f"{_num(plan['rayleigh_fraction'] * 1.0001)} 1.0",
+        "thermo_style custom " + " ".join(THERMO_COLUMNS),
+        f"thermo {plan['thermo_every']}",
+        "thermo_modify lost ignore norm no",
+        "run ${upto} upto",
+        "write_restart ${restart_out}",
+        "write_dump all custom ${snapshot_out} " + " ".join(SNAPSHOT_COLUMNS),
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _pairs(values: dict[str, float]) -> dict[tuple[str, str], float]:
+    """Expand 'A-B' keyed pair values to a symmetric (A, B) map."""
+    out: dict[tuple[str, str], float] = {}
+    for key, value in values.items():
+        a, b = key.split("-")
+        out[(a, b)] = out[(b, a)] = float(value)
+    return out

@@ -1,0 +1,175 @@
+"""Formulation, reduced material parameters, time step and the dimensionless groups.
+
+The study's two particle types are AM (LiFePO4 agglomerates) and BC (molten
+polypropylene with carbon nanofibres); the wall is stainless steel. Physical
+values come from config; the reductions a preset applies (stiffness divisor,
+density factor) are applied here only, so every other module sees the
+simulated values and ``reduction_report`` states what they change.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+#: LIGGGHTS atom types, fixed across the project.
+ATOM_TYPES = {"AM": 1, "BC": 2, "wall": 3}
+PARTICLE_TYPES = ("AM", "BC")
+#: The stiffness divisor the study used; CED values in config refer to it.
+STUDY_STIFFNESS_DIVISOR = 1000.0
+
+
+@dataclass(frozen=True)
+class Formulation:
+    """Volume and mass fractions of the two particle types, and BC's mixture density."""
+
+    am_volume_fraction: float
+    bc_volume_fraction: float
+    am_mass_fraction: float
+    bc_mass_fraction: float
+    am_density: float
+    bc_density: float
+
+    def number_fractions(self, am_diameter: float, bc_diameter: float) -> tuple[float, float]:
+        """Particle-number fractions (AM, BC) that realise the volume fractions."""
+        n_am = self.am_volume_fraction / am_diameter**3
+        n_bc = self.bc_volume_fraction / bc_diameter**3
+        return n_am / (n_am + n_bc), n_bc / (n_am + n_bc)
+
+
+def formulation_from_components(components: dict, am_components: list[str]) -> Formulation:
+    """Lump the formulation's components into AM and BC.
+
+    ``components`` maps a name to ``{"density": kg/m3, "mass_fraction": -}``;
+    the names in ``am_components`` form AM, the rest form BC (binder + carbon).
+    Volumes add ideally, so BC's density is the mass-weighted harmonic mean.
+    """
+    mass = {"AM": 0.0, "BC": 0.0}
+    volume = {"AM": 0.0, "BC": 0.0}
+    for name, comp in components.items():
+        key = "AM" if name in am_components else "BC"
+        mass[key] += comp["mass_fraction"]
+        volume[key] += comp["mass_fraction"] / comp["density"]
+    total_mass = mass["AM"] + mass["BC"]
+    total_volume = volume["AM"] + volume["BC"]
+    return Formulation(
+        am_volume_fraction=volume["AM"] / total_volume,
+        bc_volume_fraction=volume["BC"] / total_volume,
+        am_mass_fraction=mass["AM"] / total_mass,
+        bc_mass_fraction=mass["BC"] / total_mass,
+        am_density=mass["AM"] / volume["AM"],
+        bc_density=mass["BC"] / volume["BC"],
+    )
+
+
+def mass_fractions_from_volume(
+    am_volume_fraction: float, am_density: float, bc_density: float
+) -> tuple[float, float]:
+    """Mass fractions (AM, BC) for a given AM volume fraction: what mass-based insertion needs."""
+    m_am = am_volume_fraction * am_density
+    m_bc = (1.0 - am_volume_fraction) * bc_density
+    return m_am / (m_am + m_bc), m_bc / (m_am + m_bc)
+
+
+def shear_modulus(youngs_modulus: float, poisson_ratio: float) -> float:
+    """G = E / (2 (1 + nu))."""
+    return youngs_modulus / (2.0 * (1.0 + poisson_ratio))
+
+
+def rayleigh_time(
+    radius: float, density: float, youngs_modulus: float, poisson_ratio: float
+) -> float:
+    """Rayleigh time of a sphere, as LIGGGHTS's check/timestep/gran computes it."""
+    g = shear_modulus(youngs_modulus, poisson_ratio)
+    return math.pi * radius * math.sqrt(density / g) / (0.1631 * poisson_ratio + 0.8766)
+
+
+def effective_modulus(e1: float, nu1: float, e2: float, nu2: float) -> float:
+    """Hertz contact modulus E* = 1 / ((1 - nu1^2)/E1 + (1 - nu2^2)/E2)."""
+    return 1.0 / ((1.0 - nu1**2) / e1 + (1.0 - nu2**2) / e2)
+
+
+@dataclass(frozen=True)
+class SimulatedMaterials:
+    """The values LIGGGHTS receives, per type, after the preset's reductions."""
+
+    diameter: dict[str, float]
+    density: dict[str, float]
+    youngs_modulus: dict[str, float]
+    poisson_ratio: dict[str, float]
+    cohesion_energy_density: dict[tuple[str, str], float]
+    stiffness_divisor: float
+    density_factor: float
+    cohesion_scale: float
+
+    @property
+    def radius(self) -> dict[str, float]:
+        return {k: d / 2.0 for k, d in self.diameter.items()}
+
+
+def simulated_materials(
+    materials: dict, formulation: Formulation, cohesion: dict, reductions: dict
+) -> SimulatedMaterials:
+    """Apply the stiffness divisor and density factor; scale CED to keep CED/E* of the study.
+
+    ``cohesion`` maps "AM-BC"-style pair keys to CED values meant for the
+    study's stiffness (E / 1000). A preset dividing E by more keeps the
+    study's cohesion number CED/E* by dividing CED by the same extra factor.
+    """
+    divisor = float(reductions["stiffness_divisor"])
+    density_factor = float(reductions["density_factor"])
+    cohesion_scale = STUDY_STIFFNESS_DIVISOR / divisor
+    densities = {"AM": formulation.am_density, "BC": formulation.bc_density}
+    ced = {}
+    for key, value in cohesion.items():
+        a, b = key.split("-")
+        ced[(a, b)] = ced[(b, a)] = float(value) * cohesion_scale
+    return SimulatedMaterials(
+        diameter={k: float(materials[k]["diameter"]) for k in PARTICLE_TYPES},
+        density={k: densities[k] * density_factor for k in PARTICLE_TYPES},
+        youngs_modulus={
+            k: float(materials[k]["youngs_modulus"]) / divisor for k in (*PARTICLE_TYPES, "wall")
+        },
+        poisson_ratio={k: float(materials[k]["poisson_ratio"]) for k in (*PARTICLE_TYPES, "wall")},
+        cohesion_energy_density=ced,
+        stiffness_divisor=divisor,
+        density_factor=density_factor,
+        cohesion_scale=cohesion_scale,
+    )
+
+
+def time_step(sim: SimulatedMaterials, rayleigh_fraction: float) -> tuple[float, float, str]:
+    """The time step: ``rayleigh_fraction`` of the smallest particle Rayleigh time.
+
+    Returns (dt, smallest Rayleigh time, the type that sets it).
+    """
+    times = {
+        k: rayleigh_time(sim.radius[k], sim.density[k], sim.youngs_modulus[k], sim.poisson_ratio[k])
+        for k in PARTICLE_TYPES
+    }
+    limiting = min(times, key=times.get)
+    return rayleigh_fraction * times[limiting], times[limiting], limiting
+
+
+def cohesion_overlap(ced: float, e_star: float) -> float:
+    """Overlap over reduced radius at which Hertz repulsion balances SJKR cohesion.
+
+    With A = pi a^2, a^2 = R* delta: (4/3) E* sqrt(R*) delta^1.5 = CED pi R* delta,
+    so delta / R* = (3 pi CED / (4 E*))^2, independent of size.
+    """
+    return (3.0 * math.pi * ced / (4.0 * e_star)) ** 2
+
+
+def impact_overlap(density: float, radius: float, e_star: float, velocity: float) -> float:
+    """Peak Hertz overlap over reduced radius of two equal spheres meeting at ``velocity``."""
+    r_star = radius / 2.0
+    m_star = density * 4.0 / 3.0 * math.pi * radius**3 / 2.0
+    delta = (15.0 * m_star * velocity**2 / (16.0 * e_star * math.sqrt(r_star))) ** 0.4
+    return delta / r_star
+
+
+def bond_number(ced: float, e_star: float, density: float, radius: float, gravity: float) -> float:
+    """Cohesive force at the equilibrium cohesive overlap over the particle's weight."""
+    r_star = radius / 2.0
+    force = ced * math.pi * r_star**2 * cohesion_overlap(ced, e_star)
+    return force / (density * 4.0 / 3.0 * math.pi * radius**3 * gravity)

@@ -1,0 +1,212 @@
+"""The run plan of one case: every number the deck and the run control need.
+
+``build_plan`` resolves config, the case row and the scaled geometry into one
+JSON-ready dict (time step, segment length, feed rates, seeds, screw motion,
+reductions and their dimensionless groups), so the deck is a pure rendering
+of the plan and ``run.json`` can record exactly what was simulated.
+"""
+
+from __future__ import annotations
+
+import math
+
+from cathode_dem import materials as mat
+
+FEEDING_STRATEGIES = ("premix", "sequential", "side_by_side")
+
+
+def _seed(base: int, offset: int) -> int:
+    """A prime > 10000 derived deterministically from the study seed (LIGGGHTS wants primes)."""
+    n = 10007 + (abs(int(base)) * 7919 + offset * 104729) % 900000
+    while not _is_prime(n):
+        n += 1
+    return n
+
+
+def _is_prime(n: int) -> bool:
+    if n < 2 or n % 2 == 0:
+        return n == 2
+    return all(n % k for k in range(3, int(math.isqrt(n)) + 1, 2))
+
+
+def feed_schedule(strategy: str, segment: int, cycle_segments: int, am_volume_fraction: float):
+    """Which powders are fed in ``segment``: (feed_am, feed_bc) as 0/1.
+
+    Premix and side-by-side feed both powders always. Sequential feeding uses
+    one inlet for both powders one after the other, BC first: each cycle of
+    ``cycle_segments`` segments spends a share equal to BC's volume fraction on BC.
+    """
+    if strategy != "sequential":
+        return 1, 1
+    n_bc = max(1, min(cycle_segments - 1, round(cycle_segments * (1.0 - am_volume_fraction))))
+    return (0, 1) if segment % cycle_segments < n_bc else (1, 0)
+
+
+def build_plan(config: dict, case: dict, geometry: dict) -> dict:
+    """Resolve one case into its run plan (see module docstring)."""
+    study = config["study"]
+    sim_cfg = config["simulation"]
+    feed_cfg = config["feed"]
+    formulation = mat.formulation_from_components(
+        config["formulation"]["components"], config["formulation"]["am_components"]
+    )
+    cohesion = config["cohesion"][case["cohesion"]]
+    sim = mat.simulated_materials(config["materials"], formulation, cohesion, config["reductions"])
+    dt, t_rayleigh, limiting = mat.time_step(sim, sim_cfg["rayleigh_fraction"])
+    rpm = float(case["rpm"])
+    period = 60.0 / rpm
+    segment_steps = max(1, round(sim_cfg["segment_time"] / dt))
+    thermo_every = max(1, segment_steps // sim_cfg["thermo_per_segment"])
+    segment_steps = thermo_every * sim_cfg["thermo_per_segment"]
+    max_segments = max(1, math.ceil(sim_cfg["max_time"] / (segment_steps * dt)))
+
+    # Feed: a packed volume equal to the extruder's free volume arrives in fill_time.
+    solid_rate = (
+        feed_cfg["packing_fraction"] * geometry["volumes"]["free_volume"] / feed_cfg["fill_time"]
+    )
+    strategy = case["feeding"]
+    inlets = geometry["inlets"]
+    volume_share = {"AM": formulation.am_volume_fraction, "BC": formulation.bc_volume_fraction}
+    feed = {}
+    for ptype in mat.PARTICLE_TYPES:
+        if strategy == "side_by_side":
+            block = inlets[ptype.lower()]["block"]
+        else:
+            block = inlets["premix"]["block"]
+        # Sequential feeding delivers the whole volume rate of one powder at a time.
+        share = 1.0 if strategy == "sequential" else volume_share[ptype]
+        mass_rate = solid_rate * share * sim.density[ptype]
+        particle_volume = math.pi / 6.0 * sim.diameter[ptype] ** 3
+        insert_every = _insert_every(block, solid_rate * share, particle_volume, dt, feed_cfg)
+        feed[ptype] = {
+            "block": block,
+            "mass_rate": mass_rate,
+            "volume_rate": solid_rate * share,
+            "insert_every": insert_every,
+        }
+
+    e_star = {
+        (a, b): mat.effective_modulus(
+            sim.youngs_modulus[a], sim.poisson_ratio[a], sim.youngs_modulus[b], sim.poisson_ratio[b]
+        )
+        for a in ("AM", "BC", "wall")
+        for b in ("AM", "BC", "wall")
+    }
+    contact = config["contact"]
+    plan = {
+        "study": study["name"],
+        "case": case["case"],
+        "feeding": strategy,
+        "cohesion": case["cohesion"],
+        "rpm": rpm,
+        "processors": f"1 1 {int(sim_cfg['mpi_ranks'])}",
+        "mpi_ranks": int(sim_cfg["mpi_ranks"]),
+        "box": geometry["box"],
+        "wall_meshes": sorted(geometry["meshes"]),
+        "screws": {
+            name: {
+                "origin": s["origin"],
+                "axis": [c * s["sense"] for c in s["axis"]],
+                "sense": s["sense"],
+                "period": period,
+            }
+            for name, s in geometry["screws"].items()
+        },
+        "soft_particles": min(sim.youngs_modulus.values()) < 5e6
+        or max(sim.youngs_modulus.values()) > 1e9,
+        "neighbor_skin": sim_cfg["neighbor_skin_bc_diameters"] * sim.diameter["BC"],
+        "gravity": config["simulation"]["gravity"],
+        "dt": dt,
+        "rayleigh_time": t_rayleigh,
+        "rayleigh_fraction": sim_cfg["rayleigh_fraction"],
+        "rayleigh_limiting_type": limiting,
+        "segment_steps": segment_steps,
+        "thermo_every": thermo_every,
+        "max_segments": max_segments,
+        "max_time": sim_cfg["max_time"],
+        "feed_velocity": feed_cfg["velocity"],
+        "feed": feed,
+        "sequential_cycle_segments": feed_cfg["sequential_cycle_segments"],
+        "formulation": {
+            "am_volume_fraction": formulation.am_volume_fraction,
+            "bc_volume_fraction": formulation.bc_volume_fraction,
+            "am_mass_fraction": formulation.am_mass_fraction,
+            "bc_mass_fraction": formulation.bc_mass_fraction,
+        },
+        "materials": {
+            "diameter": sim.diameter,
+            "density": sim.density,
+            "youngs_modulus": {**sim.youngs_modulus},
+            "poisson_ratio": {**sim.poisson_ratio},
+            "restitution": contact["restitution"],
+            "friction": contact["friction"],
+            "rolling_friction": contact["rolling_friction"],
+            "cohesion_energy_density": {
+                f"{a}-{b}": v for (a, b), v in sim.cohesion_energy_density.items() if a <= b
+            },
+        },
+        "seeds": {
+            "AM": [_seed(study["seed"], k) for k in (1, 2, 3)],
+            "BC": [_seed(study["seed"], k) for k in (4, 5, 6)],
+        },
+        "steady_state": config["steady_state"],
+        "lost_fraction_limit": sim_cfg["lost_fraction_limit"],
+        "snapshot_every_segments": sim_cfg["snapshot_every_segments"],
+        "reductions": reduction_report(config, sim, e_star, geometry, rpm),
+    }
+    return plan
+
+
+def _insert_every(block, volume_rate, particle_volume, dt, feed_cfg) -> int:
+    """Steps between insertions so that one batch fills at most a share of the inlet block."""
+    block_volume = (block[1] - block[0]) * (block[3] - block[2]) * (block[5] - block[4])
+    batch_volume = feed_cfg["batch_fill_fraction"] * block_volume
+    steps = max(1, int(batch_volume / (volume_rate * dt)))
+    # at least one particle per batch
+    return max(steps, math.ceil(particle_volume / (volume_rate * dt)))
+
+
+def reduction_report(config: dict, sim, e_star: dict, geometry: dict, rpm: float) -> dict:
+    """What this preset reduced against the physical system, and the groups that change.
+
+    Estimates use the screw flight-tip speed as the velocity scale and the
+    channel depth as the shear length; measured overlaps are added by the run.
+    """
+    phys = config["materials"]
+    scaled = geometry["scaled"]
+    tip_speed = math.pi * rpm / 60.0 * scaled["screw_tip_diameter_feed"]
+    shear_rate = tip_speed / max(scaled["channel_depth_feed"], 1e-12)
+    ced = sim.cohesion_energy_density
+    groups = {}
+    for a, b in (("AM", "AM"), ("AM", "BC"), ("BC", "BC")):
+        es = e_star[(a, b)]
+        rho = 0.5 * (sim.density[a] + sim.density[b])
+        d = 0.5 * (sim.diameter[a] + sim.diameter[b])
+        c = ced.get((a, b), 0.0)
+        groups[f"{a}-{b}"] = {
+            "cohesion_number_ced_over_estar": c / es,
+            "cohesive_overlap_over_radius": mat.cohesion_overlap(c, es),
+            "inertial_stress_over_estar": rho * tip_speed**2 / es,
+            "impact_overlap_over_radius_at_tip_speed": mat.impact_overlap(
+                rho, d / 2.0, es, tip_speed
+            ),
+            "inertial_number_vs_cohesive_stress": shear_rate * d * math.sqrt(rho / c)
+            if c > 0
+            else None,
+            "bond_number_cohesion_over_weight": mat.bond_number(c, es, rho, d / 2.0, 9.81),
+        }
+    return {
+        "stiffness_divisor": sim.stiffness_divisor,
+        "study_stiffness_divisor": mat.STUDY_STIFFNESS_DIVISOR,
+        "density_factor": sim.density_factor,
+        "cohesion_scale": sim.cohesion_scale,
+        "youngs_modulus_physical": {k: phys[k]["youngs_modulus"] for k in ("AM", "BC", "wall")},
+        "keep_length_fraction": geometry.get("keep_length_fraction", 1.0),
+        "outlet_diameter": geometry["outlet_diameter"],
+        "max_time": config["simulation"]["max_time"],
+        "screw_revolutions_at_max_time": config["simulation"]["max_time"] * rpm / 60.0,
+        "tip_speed": tip_speed,
+        "shear_rate": shear_rate,
+        "dimensionless_groups": groups,
+        "notes": config["reductions"].get("notes", ""),
+    }

@@ -1,0 +1,105 @@
+"""Particle snapshots: LIGGGHTS dump parsing, the compact HDF5 store and VTK export.
+
+``snapshots.h5`` holds one group per snapshot (``/snapshots/000012``) with
+datasets ``id`` (int64), ``type`` (int8), ``x``, ``v`` (float32 / float64, N x 3)
+and ``radius``, and attributes ``step``, ``time``, ``segment`` and the screw angles
+(radians, about each screw's own axis). Positions and radii stay float64
+(the section stamps exact centres); velocities are stored as float32.
+"""
+
+from __future__ import annotations
+
+import os
+
+import h5py
+import numpy as np
+
+from cathode_dem.io import atomic_path, write_text
+
+
+def read_dump(path: str | os.PathLike[str]) -> dict[str, np.ndarray | int]:
+    """Parse a LIGGGHTS ``custom`` dump with columns id type x y z vx vy vz radius."""
+    with open(path) as fh:
+        lines = fh.readlines()
+    step = int(lines[1])
+    n = int(lines[3])
+    header = lines[8].split()[2:]
+    data = np.empty((0, len(header))) if n == 0 else np.loadtxt(lines[9 : 9 + n], ndmin=2)
+    if data.shape[0] != n:
+        raise ValueError(f"{path}: dump says {n} atoms, found {data.shape[0]} rows")
+    col = {name: i for i, name in enumerate(header)}
+    order = np.argsort(data[:, col["id"]], kind="stable") if n else np.arange(0)
+    data = data[order]
+    return {
+        "step": step,
+        "id": data[:, col["id"]].astype(np.int64),
+        "type": data[:, col["type"]].astype(np.int8),
+        "x": data[:, [col["x"], col["y"], col["z"]]].astype(np.float64),
+        "v": data[:, [col["vx"], col["vy"], col["vz"]]].astype(np.float32),
+        "radius": data[:, col["radius"]].astype(np.float64),
+    }
+
+
+def write_snapshots(path: str | os.PathLike[str], snapshots: list[dict], attrs: dict) -> None:
+    """Write all snapshots to one HDF5 file atomically (compressed datasets)."""
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
+        for key, value in attrs.items():
+            f.attrs[key] = value
+        group = f.create_group("snapshots")
+        for index, snap in enumerate(snapshots):
+            g = group.create_group(f"{index:06d}")
+            for key in ("id", "type", "x", "v", "radius"):
+                g.create_dataset(key, data=snap[key], compression="gzip", shuffle=True)
+            for key in ("step", "time", "screw_angles", "segment"):
+                g.attrs[key] = snap[key]
+
+
+def snapshot_count(path: str | os.PathLike[str]) -> int:
+    """Number of snapshots in a store."""
+    with h5py.File(path, "r") as f:
+        return len(f["snapshots"])
+
+
+def read_snapshot(path: str | os.PathLike[str], index: int = -1) -> dict:
+    """One snapshot as a dict of arrays plus its attributes (index -1: the last)."""
+    with h5py.File(path, "r") as f:
+        names = sorted(f["snapshots"])
+        g = f["snapshots"][names[index]]
+        snap = {key: g[key][()] for key in ("id", "type", "x", "v", "radius")}
+        snap.update({key: g.attrs[key] for key in g.attrs})
+        snap["x"] = snap["x"].astype(np.float64)
+        return snap
+
+
+def write_particles_vtk(path: str | os.PathLike[str], snap: dict) -> None:
+    """A point cloud (.vtp) with radius, type, id and velocity arrays, for ParaView or OVITO."""
+    import pyvista as pv
+
+    cloud = pv.PolyData(np.asarray(snap["x"], dtype=np.float64))
+    cloud["radius"] = np.asarray(snap["radius"])
+    cloud["type"] = np.asarray(snap["type"], dtype=np.int32)
+    cloud["id"] = np.asarray(snap["id"])
+    cloud["velocity"] = np.asarray(snap["v"], dtype=np.float64)
+    with atomic_path(path) as tmp:
+        cloud.save(str(tmp.with_suffix(".vtp")))
+        os.replace(tmp.with_suffix(".vtp"), tmp)
+
+
+def write_pvd(path: str | os.PathLike[str], entries: list[tuple[float, str]]) -> None:
+    """A ParaView collection file listing (time, relative file) pairs."""
+    body = "\n".join(
+        f'    <DataSet timestep="{t!r}" part="0" file="{name}"/>' for t, name in entries
+    )
+    text = (
+        '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
+        f"{body}\n  </Collection>\n</VTKFile>\n"
+    )
+    write_text(path, text)
+
+
+def screw_angles(time: float, screws: dict) -> dict[str, float]:
+    """Rotation angle of each screw about its own axis at ``time`` (radians, signed by sense)."""
+    return {
+        name: float(s["sense"]) * 2.0 * np.pi * time / float(s["period"])
+        for name, s in screws.items()
+    }
