@@ -125,6 +125,8 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "max_segments": max_segments,
         "max_time": sim_cfg["max_time"],
         "feed_velocity": feed_cfg["velocity"],
+        "feed_packing_fraction": feed_cfg["packing_fraction"],
+        "free_volume": geometry["volumes"]["free_volume"],
         "feed": feed,
         "sequential_cycle_segments": feed_cfg["sequential_cycle_segments"],
         "formulation": {
@@ -209,4 +211,27 @@ def reduction_report(config: dict, sim, e_star: dict, geometry: dict, rpm: float
         "shear_rate": shear_rate,
         "dimensionless_groups": groups,
         "notes": config["reductions"].get("notes", ""),
+    }
+
+
+def estimate_cost(plan: dict, particle_steps_per_second: float = 2.0e6) -> dict:
+    """Cluster request for a case: runtime (minutes) and memory (MB) at its maximum length.
+
+    The particle count is what the free volume holds at the feed packing; the
+    throughput is the measured single-core rate of this contact model, shared
+    by the ranks (scaling taken as 70 % efficient).
+    """
+    d = plan["materials"]["diameter"]
+    phi = plan["formulation"]["am_volume_fraction"]
+    mean_volume = 1.0 / (
+        phi / (math.pi / 6 * d["AM"] ** 3) + (1 - phi) / (math.pi / 6 * d["BC"] ** 3)
+    )
+    particles = plan["free_volume"] * plan["feed_packing_fraction"] / mean_volume
+    steps = plan["max_segments"] * plan["segment_steps"]
+    ranks = plan["mpi_ranks"]
+    seconds = particles * steps / (particle_steps_per_second * (1 + 0.7 * (ranks - 1)))
+    return {
+        "particles": particles,
+        "runtime_minutes": max(10, math.ceil(1.5 * seconds / 60.0) + 5),
+        "mem_mb": max(1000, math.ceil(500 + 2e-3 * particles) * ranks),
     }

@@ -1,0 +1,30 @@
+"""DEM study of conical twin-screw extrusion of dry Li-ion cathode paste.
+
+Stages: geometry -> case matrix -> deck -> simulate (LIGGGHTS) -> section ->
+properties and structure -> figures. Run `snakemake --cores 2` for the default
+study; presets: `--configfile config/smoke.yaml` or `config/paper.yaml`.
+"""
+
+import sys
+
+from snakemake.utils import min_version
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+include: "rules/common.smk"
+include: "rules/geometry.smk"
+include: "rules/cases.smk"
+include: "rules/simulate.smk"
+include: "rules/section.smk"
+include: "rules/properties.smk"
+include: "rules/figures.smk"
+
+
+rule all:
+    input:
+        study_outputs(),
+    default_target: True

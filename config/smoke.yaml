@@ -1,0 +1,65 @@
+# Smoke preset: the smallest study that still runs every stage with real
+# LIGGGHTS (all five cases, every figure) in a few minutes on 2 cores. Its
+# numbers show that the pipeline works, not the study's physics: the
+# reductions below are recorded in every run.json.
+study:
+  name: smoke
+  preset: smoke
+  description: Smallest end-to-end run; tiny tip section of the screws, very short time.
+  seed: 20261214
+
+reductions:
+  stiffness_divisor: 1.0e+6
+  density_factor: 1.0
+  notes: >-
+    Stiffness divided by 1e+6 (the study: 1e+3) with CED scaled alike, screws
+    cut to their last 10 %, 8 ms of simulated time.
+
+geometry:
+  lab_parameters: resources/extruder_lab.yaml
+  outlet_diameter: 60.0e-6
+  keep_length_fraction: 0.1
+  filament_length_diameters: 3.0
+  min_clearance: 2.0e-6
+  resolution: {}
+
+feed:
+  fill_time: 0.01
+  packing_fraction: 0.55
+  velocity: 0.05
+  batch_fill_fraction: 0.2
+  sequential_cycle_segments: 4
+
+simulation:
+  rayleigh_fraction: 0.2
+  gravity: 9.81
+  segment_time: 0.001
+  thermo_per_segment: 2
+  max_time: 0.008
+  mpi_ranks: 1
+  neighbor_skin_bc_diameters: 0.25
+  lost_fraction_limit: 0.05
+  snapshot_every_segments: 1
+
+steady_state:
+  window_segments: 4
+  flow_tolerance: 0.2
+  am_fraction_tolerance: 0.1
+  min_particles_out: 20
+
+properties:
+  voxels_per_bc_diameter: 4
+  solver_tolerance: 1.0e-8
+  conductivity_am: 1.0e-7
+  conductivity_bc: 1.0
+  contact_tolerance: 0.02
+  monte_carlo_points: 20000
+  resolution_study: null
+
+figures:
+  fig3_mixing: [A, B, C]
+  fig4_filling: [C, D]
+  fig5_cohesion: [C, D]
+  fig6_speed: [C, E]
+  fig7_coordination: [C, E]
+  movies: false

@@ -1,0 +1,41 @@
+# Validation of config and case matrix (before any job), and path helpers.
+from cathode_dem.config import ConfigError, validate
+
+try:
+    CASES = validate(config)
+except ConfigError as err:
+    sys.stderr.write(f"Configuration error: {err}\n")
+    sys.exit(1)
+
+CASE_NAMES = [c["case"] for c in CASES]
+CASE_BY_NAME = {c["case"]: c for c in CASES}
+STUDY = config["study"]["name"]
+RESULTS = f"results/{STUDY}"
+LOGS = f"{RESULTS}/logs"
+BENCH = f"{RESULTS}/benchmarks"
+
+
+wildcard_constraints:
+    case="|".join(CASE_NAMES),
+
+
+def figure_cases(figure):
+    """Cases a figure compares, as configured (validated to exist)."""
+    return config["figures"][figure]
+
+
+def study_outputs():
+    """Everything the study produces: per-case results, tables and figures."""
+    outputs = [
+        f"{RESULTS}/cases.tsv",
+        f"{RESULTS}/properties.tsv",
+        f"{RESULTS}/figures/fig2_geometry.pdf",
+        f"{RESULTS}/figures/fig3_mixing.pdf",
+        f"{RESULTS}/figures/fig4_filling.pdf",
+        f"{RESULTS}/figures/fig5_cohesion.pdf",
+        f"{RESULTS}/figures/fig6_speed.pdf",
+        f"{RESULTS}/figures/fig7_coordination.pdf",
+    ]
+    outputs += expand(f"{RESULTS}/sim/{{case}}/run.json", case=CASE_NAMES)
+    outputs += expand(f"{RESULTS}/structure/{{case}}.json", case=CASE_NAMES)
+    return outputs

@@ -1,0 +1,14 @@
+rule section:
+    """Particles inside the cylindrical filament section at the final state."""
+    input:
+        snapshots=rules.simulate.output.snapshots,
+        geometry=rules.geometry.output.geometry,
+    output:
+        section=f"{RESULTS}/section/{{case}}.h5",
+        vtk=f"{RESULTS}/section/{{case}}.vtp",
+    params:
+        end_margin=config["section"]["end_margin_diameters"] * config["materials"]["AM"]["diameter"],
+    log:
+        f"{LOGS}/section/{{case}}.log",
+    script:
+        "../workflow/scripts/section.py"

@@ -1,0 +1,512 @@
+"""Segmented, restartable LIGGGHTS runs that stop at a steady outlet flow.
+
+A case runs as a sequence of segments, one LIGGGHTS process each: segment k
+reads the restart file of segment k-1, runs a fixed number of steps, writes
+its own restart and a particle dump. After every segment ``progress.json`` is
+rewritten atomically, so a killed run (LIGGGHTS, this driver or snakemake)
+resumes from the last complete segment. The work folder lives beside, not
+inside, the rule's declared outputs, because Snakemake deletes those before
+re-running a job. Restart files of a different deck or mesh set are never
+reused (a fingerprint in ``progress.json`` guards this).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import math
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from importlib.metadata import version
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from cathode_dem import snapshots as snap_io
+from cathode_dem.deck import THERMO_COLUMNS
+from cathode_dem.io import read_json, write_json
+from cathode_dem.runplan import feed_schedule
+
+log = logging.getLogger(__name__)
+DECK_NAME = "in.liggghts"
+
+
+class SimulationError(RuntimeError):
+    """A LIGGGHTS run failed; the message carries its error text and the log path."""
+
+
+@dataclass
+class SegmentResult:
+    """Counters of one segment, from the first and last thermo rows of its log."""
+
+    index: int
+    step_start: int
+    step_end: int
+    atoms: int
+    n_am: int
+    n_bc: int
+    mass_in: dict
+    count_in: dict
+    mass_out: dict
+    count_out: dict
+    wall_time: float
+    particle_steps: float
+    feed: dict
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+def parse_thermo(text: str) -> list[dict[str, float]]:
+    """Thermo rows of the last run in a LIGGGHTS log, keyed by THERMO_COLUMNS."""
+    rows: list[dict[str, float]] = []
+    in_block = False
+    for line in text.splitlines():
+        parts = line.split()
+        if parts[:1] == ["Step"]:
+            rows, in_block = [], True
+            continue
+        if in_block:
+            if len(parts) == len(THERMO_COLUMNS):
+                try:
+                    rows.append(dict(zip(THERMO_COLUMNS, map(float, parts), strict=True)))
+                    continue
+                except ValueError:
+                    pass
+            if line.startswith("Loop time"):
+                in_block = False
+    return rows
+
+
+def liggghts_errors(*texts: str) -> list[str]:
+    """The ERROR lines LIGGGHTS printed (it sometimes prints none, only MPI_ABORT)."""
+    found = []
+    for text in texts:
+        for line in text.splitlines():
+            if "ERROR" in line and line.strip() not in found:
+                found.append(line.strip())
+    return found
+
+
+def steady_state(
+    segments: list[dict],
+    densities: dict,
+    window: int,
+    flow_tol: float,
+    am_tol: float,
+    min_particles: int,
+    segment_time: float,
+) -> tuple[bool, dict]:
+    """Is the outlet stationary over the last ``window`` segments?
+
+    The window is split in two halves; the outlet mass flow of the halves may
+    differ by ``flow_tol`` (relative to their mean) and the outlet AM volume
+    fraction by ``am_tol`` (absolute); at least ``min_particles`` must leave
+    in the window. Returns (stationary, metrics of the window).
+    """
+    metrics: dict = {"window_segments": window, "segments_available": len(segments)}
+    if len(segments) < window or window < 2:
+        return False, metrics
+    recent = segments[-window:]
+    half = window // 2
+    halves = (recent[:half], recent[half:])
+
+    def summary(part):
+        m_am = sum(s["mass_out"]["AM"] for s in part)
+        m_bc = sum(s["mass_out"]["BC"] for s in part)
+        n = sum(s["count_out"]["AM"] + s["count_out"]["BC"] for s in part)
+        v_am, v_bc = m_am / densities["AM"], m_bc / densities["BC"]
+        frac = v_am / (v_am + v_bc) if v_am + v_bc > 0 else float("nan")
+        return (m_am + m_bc) / (len(part) * segment_time), frac, n
+
+    (f1, a1, n1), (f2, a2, n2) = summary(halves[0]), summary(halves[1])
+    mean_flow = 0.5 * (f1 + f2)
+    flow_change = abs(f2 - f1) / mean_flow if mean_flow > 0 else float("inf")
+    am_change = abs(a2 - a1) if not (math.isnan(a1) or math.isnan(a2)) else float("inf")
+    metrics.update(
+        outlet_mass_flow=mean_flow,
+        outlet_mass_flow_halves=[f1, f2],
+        outlet_flow_relative_change=flow_change,
+        outlet_am_volume_fraction_halves=[a1, a2],
+        outlet_am_fraction_change=am_change,
+        particles_out_in_window=n1 + n2,
+        flow_tolerance=flow_tol,
+        am_fraction_tolerance=am_tol,
+    )
+    stationary = flow_change <= flow_tol and am_change <= am_tol and n1 + n2 >= min_particles
+    return stationary, metrics
+
+
+def fingerprint(deck_text: str, mesh_dir: Path) -> str:
+    """Hash of the deck and meshes: restart files are only valid for the same pair."""
+    h = hashlib.sha256(deck_text.encode())
+    for mesh in sorted(mesh_dir.glob("*.stl")):
+        h.update(mesh.name.encode())
+        h.update(mesh.read_bytes())
+    return h.hexdigest()
+
+
+class CaseRun:
+    """Drives the segments of one case in its work folder."""
+
+    def __init__(
+        self, plan: dict, deck_text: str, geometry_dir: Path, workdir: Path, launcher: list[str]
+    ):
+        self.plan = plan
+        self.deck_text = deck_text
+        self.geometry_dir = Path(geometry_dir)
+        self.workdir = Path(workdir)
+        self.launcher = launcher
+        self.progress_path = self.workdir / "progress.json"
+        self._child: subprocess.Popen | None = None
+
+    # -- set-up and resume -------------------------------------------------
+    def prepare(self) -> dict:
+        """Lay out the work folder; return progress (fresh, or resumed if compatible)."""
+        mesh_dir = self.workdir / "meshes"
+        mesh_dir.mkdir(parents=True, exist_ok=True)
+        for name in [*self.plan["wall_meshes"], "outlet"]:
+            src = self.geometry_dir / f"{name}.stl"
+            dst = mesh_dir / f"{name}.stl"
+            if not dst.exists() or dst.read_bytes() != src.read_bytes():
+                shutil.copyfile(src, dst)
+        for sub in ("restart", "dumps", "logs"):
+            (self.workdir / sub).mkdir(exist_ok=True)
+        (self.workdir / DECK_NAME).write_text(self.deck_text)
+        fp = fingerprint(self.deck_text, mesh_dir)
+        if self.progress_path.exists():
+            progress = read_json(self.progress_path)
+            last = progress["segments"][-1] if progress["segments"] else None
+            if progress.get("fingerprint") == fp and (
+                last is None or (self.workdir / last["restart"]).exists()
+            ):
+                log.info(
+                    "resuming after segment %d of a previous run", len(progress["segments"]) - 1
+                )
+                return progress
+            log.info("deck or meshes changed since the previous run: starting over")
+        for sub in ("restart", "dumps", "logs"):
+            for f in (self.workdir / sub).iterdir():
+                f.unlink()
+        progress = {"fingerprint": fp, "segments": [], "wall_time_previous_attempts": 0.0}
+        write_json(self.progress_path, progress)
+        return progress
+
+    # -- one segment -------------------------------------------------------
+    def run_segment(self, index: int, progress: dict) -> SegmentResult:
+        """Run segment ``index`` (resuming from ``index - 1``) and record it."""
+        plan = self.plan
+        feed_am, feed_bc = feed_schedule(
+            plan["feeding"],
+            index,
+            plan["sequential_cycle_segments"],
+            plan["formulation"]["am_volume_fraction"],
+        )
+        upto = (index + 1) * plan["segment_steps"]
+        restart_out = f"restart/segment_{index:05d}.restart"
+        dump_out = f"dumps/segment_{index:05d}.dump"
+        log_file = f"logs/segment_{index:05d}.log"
+        screen_file = self.workdir / f"logs/segment_{index:05d}.screen"
+        restart_in = progress["segments"][-1]["restart"] if index > 0 else "none"
+        variables = {
+            "resume": int(index > 0),
+            "restart_in": restart_in,
+            "upto": upto,
+            "restart_out": restart_out,
+            "snapshot_out": dump_out,
+            "feed_am": feed_am,
+            "feed_bc": feed_bc,
+        }
+        cmd = [*self.launcher, "liggghts", "-in", DECK_NAME, "-log", log_file, "-echo", "none"]
+        for key, value in variables.items():
+            cmd += ["-var", key, str(value)]
+        for stale in (restart_out, dump_out):
+            (self.workdir / stale).unlink(missing_ok=True)
+        start = time.monotonic()
+        with open(screen_file, "w") as screen:
+            self._child = subprocess.Popen(
+                cmd, cwd=self.workdir, stdout=screen, stderr=subprocess.STDOUT
+            )
+            code = self._child.wait()
+            self._child = None
+        wall = time.monotonic() - start
+        log_text = _read(self.workdir / log_file)
+        screen_text = _read(screen_file)
+        rows = parse_thermo(log_text)
+        done = (self.workdir / dump_out).exists() and (self.workdir / restart_out).exists()
+        if code != 0 or not done or len(rows) < 2:
+            errors = liggghts_errors(log_text, screen_text) or [
+                "LIGGGHTS printed no ERROR line"
+                + (" (MPI_ABORT)" if "MPI_ABORT" in screen_text else "")
+            ]
+            raise SimulationError(
+                f"LIGGGHTS failed in segment {index} of case {plan['case']} (exit code {code}):\n  "
+                + "\n  ".join(errors[:5])
+                + f"\n  log: {self.workdir / log_file}\n  screen output: {screen_file}"
+            )
+        first, last = rows[0], rows[-1]
+
+        def delta(key):
+            return last[key] - first[key]
+
+        steps = int(last["step"] - first["step"])
+        result = SegmentResult(
+            index=index,
+            step_start=int(first["step"]),
+            step_end=int(last["step"]),
+            atoms=int(last["atoms"]),
+            n_am=int(last["v_n_am"]),
+            n_bc=int(last["v_n_bc"]),
+            mass_in={"AM": delta("v_in_am"), "BC": delta("v_in_bc")},
+            count_in={"AM": int(delta("v_n_in_am")), "BC": int(delta("v_n_in_bc"))},
+            mass_out={"AM": delta("v_out_am"), "BC": delta("v_out_bc")},
+            count_out={"AM": int(delta("v_n_out_am")), "BC": int(delta("v_n_out_bc"))},
+            wall_time=wall,
+            particle_steps=steps * 0.5 * (first["atoms"] + last["atoms"]),
+            feed={"AM": feed_am, "BC": feed_bc},
+        )
+        record = result.as_dict() | {"restart": restart_out, "dump": dump_out, "log": log_file}
+        progress["segments"].append(record)
+        write_json(self.progress_path, progress)
+        # keep the two newest restart files: the one to resume from and its predecessor
+        for old in progress["segments"][:-2]:
+            (self.workdir / old["restart"]).unlink(missing_ok=True)
+        return result
+
+    # -- the whole case ----------------------------------------------------
+    def run(self) -> dict:
+        """Run segments until steady state or the time limit; return the progress record."""
+        progress = self.prepare()
+        plan = self.plan
+        seg_time = plan["segment_steps"] * plan["dt"]
+        previous = signal.signal(signal.SIGTERM, self._terminate)
+        stop_reason, metrics = "max_time", {}
+        try:
+            while len(progress["segments"]) < plan["max_segments"]:
+                index = len(progress["segments"])
+                self.run_segment(index, progress)
+                self._check_losses(progress)
+                stationary, metrics = self._steady(progress, seg_time)
+                self._report(progress, seg_time, metrics)
+                if stationary:
+                    stop_reason = "steady_state"
+                    break
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+        progress["stop_reason"] = stop_reason
+        progress["steady_state_metrics"] = metrics
+        return progress
+
+    def _steady(self, progress: dict, seg_time: float) -> tuple[bool, dict]:
+        cfg = self.plan["steady_state"]
+        return steady_state(
+            progress["segments"],
+            self.plan["materials"]["density"],
+            cfg["window_segments"],
+            cfg["flow_tolerance"],
+            cfg["am_fraction_tolerance"],
+            cfg["min_particles_out"],
+            seg_time,
+        )
+
+    def _check_losses(self, progress: dict) -> None:
+        counts = totals(progress["segments"])
+        fed = counts["fed"]["AM"] + counts["fed"]["BC"]
+        lost = counts["lost"]
+        limit = self.plan["lost_fraction_limit"]
+        if fed > 0 and lost > limit * fed:
+            raise SimulationError(
+                f"case {self.plan['case']}: {lost} of {fed} particles ({lost / fed:.1%}) left "
+                f"through the walls, more than the limit {limit:.1%} "
+                "(simulation.lost_fraction_limit); check the mesh and the time step"
+            )
+
+    def _report(self, progress: dict, seg_time: float, metrics: dict) -> None:
+        segs = progress["segments"]
+        last = segs[-1]
+        wall = sum(s["wall_time"] for s in segs)
+        rate = sum(s["particle_steps"] for s in segs) / wall if wall > 0 else 0.0
+        left = (self.plan["max_segments"] - len(segs)) * wall / len(segs)
+        flow = metrics.get("outlet_mass_flow")
+        flow_text = f"{flow:.3e} kg/s" if flow is not None else "n/a (window not full)"
+        log.info(
+            "segment %d/%d  t=%.4g s  step %d  particles inside %d  outlet flow %s  "
+            "%.3g particle-steps/s  at most %.0f s left",
+            last["index"] + 1,
+            self.plan["max_segments"],
+            (last["index"] + 1) * seg_time,
+            last["step_end"],
+            last["atoms"],
+            flow_text,
+            rate,
+            left,
+        )
+
+    def _terminate(self, signum, frame):  # noqa: ARG002
+        if self._child is not None and self._child.poll() is None:
+            self._child.terminate()
+        raise SystemExit(f"terminated by signal {signum}; resume by re-running the workflow")
+
+
+def totals(segments: list[dict]) -> dict:
+    """Cumulative particle counts and masses over segments."""
+    fed = {t: sum(s["count_in"][t] for s in segments) for t in ("AM", "BC")}
+    out = {t: sum(s["count_out"][t] for s in segments) for t in ("AM", "BC")}
+    inside = segments[-1]["atoms"] if segments else 0
+    return {
+        "fed": fed,
+        "out": out,
+        "inside": inside,
+        "lost": fed["AM"] + fed["BC"] - out["AM"] - out["BC"] - inside,
+        "mass_fed": {t: sum(s["mass_in"][t] for s in segments) for t in ("AM", "BC")},
+        "mass_out": {t: sum(s["mass_out"][t] for s in segments) for t in ("AM", "BC")},
+    }
+
+
+def volume_fraction_am(masses: dict, densities: dict) -> float | None:
+    """AM volume fraction of a mass pair, None when empty."""
+    v_am, v_bc = masses["AM"] / densities["AM"], masses["BC"] / densities["BC"]
+    return v_am / (v_am + v_bc) if v_am + v_bc > 0 else None
+
+
+def mean_overlap(snap: dict) -> dict:
+    """Measured particle-particle overlaps over reduced radius in a snapshot."""
+    x, r = snap["x"], snap["radius"]
+    if len(r) < 2:
+        return {"contacts": 0, "mean_overlap_over_reduced_radius": None}
+    pairs = cKDTree(x).query_pairs(2.0 * float(r.max()), output_type="ndarray")
+    d = np.linalg.norm(x[pairs[:, 0]] - x[pairs[:, 1]], axis=1)
+    ri, rj = r[pairs[:, 0]], r[pairs[:, 1]]
+    overlap = ri + rj - d
+    touching = overlap > 0
+    reduced = ri * rj / (ri + rj)
+    ratio = overlap[touching] / reduced[touching]
+    return {
+        "contacts": int(touching.sum()),
+        "mean_overlap_over_reduced_radius": float(ratio.mean()) if ratio.size else None,
+        "max_overlap_over_reduced_radius": float(ratio.max()) if ratio.size else None,
+    }
+
+
+def collect_snapshots(workdir: Path, progress: dict, plan: dict) -> list[dict]:
+    """The configured subset of segment dumps (always the last) as snapshot dicts."""
+    segs = progress["segments"]
+    every = plan["snapshot_every_segments"]
+    chosen = [s for s in segs if (s["index"] + 1) % every == 0]
+    if segs and (not chosen or chosen[-1] is not segs[-1]):
+        chosen.append(segs[-1])
+    out = []
+    for s in chosen:
+        snap = snap_io.read_dump(workdir / s["dump"])
+        t = snap["step"] * plan["dt"]
+        snap.update(
+            time=t,
+            segment=s["index"],
+            screw_angles=json.dumps(snap_io.screw_angles(t, plan["screws"])),
+        )
+        out.append(snap)
+    return out
+
+
+def _read(path: Path) -> str:
+    try:
+        return path.read_text(errors="replace")
+    except FileNotFoundError:
+        return ""
+
+
+def software_versions(workdir: Path) -> dict:
+    """LIGGGHTS (from a segment log), Open MPI and Python package versions."""
+    logs = sorted((workdir / "logs").glob("*.log"))
+    first = _read(logs[0]).splitlines()[0] if logs else ""
+    try:
+        mpi = subprocess.run(
+            ["mpirun", "--version"], capture_output=True, text=True, check=False
+        ).stdout.splitlines()[0]
+    except (OSError, IndexError):
+        mpi = "unknown"
+    return {
+        "liggghts": first.strip(),
+        "mpi": mpi,
+        **{pkg: version(pkg) for pkg in ("numpy", "scipy", "h5py", "snakemake")},
+        "python": sys.version.split()[0],
+    }
+
+
+def finalize(
+    run: CaseRun, progress: dict, run_json: Path, snapshots_h5: Path, vtk_dir: Path, preset: str
+) -> dict:
+    """Write snapshots.h5, the VTK series and run.json of a finished case (all atomic)."""
+    plan = run.plan
+    segs = progress["segments"]
+    snaps = collect_snapshots(run.workdir, progress, plan)
+    snap_io.write_snapshots(
+        snapshots_h5, snaps, {"case": plan["case"], "units": "SI", "dt": plan["dt"]}
+    )
+    vtk_dir.mkdir(parents=True, exist_ok=True)
+    entries = []
+    for k, snap in enumerate(snaps):
+        name = f"particles_{k:04d}.vtp"
+        snap_io.write_particles_vtk(vtk_dir / name, snap)
+        entries.append((snap["time"], name))
+    snap_io.write_pvd(vtk_dir / "particles.pvd", entries)
+    counts = totals(segs)
+    dens = plan["materials"]["density"]
+    wall = sum(s["wall_time"] for s in segs)
+    particle_steps = sum(s["particle_steps"] for s in segs)
+    final = snaps[-1]
+    reductions = dict(plan["reductions"])
+    reductions["measured_in_final_state"] = mean_overlap(final)
+    record = {
+        "case": plan["case"],
+        "study": plan["study"],
+        "preset": preset,
+        "feeding": plan["feeding"],
+        "cohesion": plan["cohesion"],
+        "rpm": plan["rpm"],
+        "stop_reason": progress["stop_reason"],
+        "steady_state": progress["steady_state_metrics"],
+        "particles": counts,
+        "fed_am_volume_fraction": volume_fraction_am(counts["mass_fed"], dens),
+        "outlet_am_volume_fraction": volume_fraction_am(counts["mass_out"], dens),
+        "target_am_volume_fraction": plan["formulation"]["am_volume_fraction"],
+        "segments": len(segs),
+        "steps": segs[-1]["step_end"],
+        "simulated_time": segs[-1]["step_end"] * plan["dt"],
+        "wall_time": wall,
+        "particle_steps_per_second": particle_steps / wall if wall > 0 else None,
+        "time_step": plan["dt"],
+        "rayleigh_time": plan["rayleigh_time"],
+        "time_step_over_rayleigh_time": plan["dt"] / plan["rayleigh_time"],
+        "rayleigh_limiting_type": plan["rayleigh_limiting_type"],
+        "mpi_ranks": plan["mpi_ranks"],
+        "reductions": reductions,
+        "software": software_versions(run.workdir),
+        "series": [
+            {
+                k: s[k]
+                for k in (
+                    "index",
+                    "step_end",
+                    "atoms",
+                    "n_am",
+                    "n_bc",
+                    "mass_in",
+                    "mass_out",
+                    "count_out",
+                    "wall_time",
+                    "feed",
+                )
+            }
+            for s in segs
+        ],
+        "units": {"time": "s", "mass": "kg", "flow": "kg/s", "length": "m"},
+    }
+    write_json(run_json, record)
+    return record

@@ -1,0 +1,23 @@
+"""Rule section: particles inside the filament section at the final snapshot."""
+
+import logging
+
+from cathode_dem import section, snapshots, stage
+from cathode_dem.io import read_json
+
+
+def main(smk):
+    final = snapshots.read_snapshot(smk.input.snapshots, -1)
+    cylinder = read_json(smk.input.geometry)["filament"]
+    sec = section.extract_section(final, cylinder, smk.params.end_margin)
+    meta = {
+        "time": float(final["time"]),
+        "step": int(final["step"]),
+        "source": str(smk.input.snapshots),
+    }
+    section.write_section_h5(smk.output.section, sec, cylinder, meta)
+    section.write_section_vtk(smk.output.vtk, sec)
+    logging.info("%d particles in the filament section", len(sec["ids"]))
+
+
+stage.run(snakemake, main)  # noqa: F821
