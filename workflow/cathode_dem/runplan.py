@@ -38,7 +38,8 @@ def feed_schedule(strategy: str, segment: int, cycle_segments: int, am_volume_fr
     """
     if strategy != "sequential":
         return 1, 1
-    n_bc = max(1, min(cycle_segments - 1, round(cycle_segments * (1.0 - am_volume_fraction))))
+    n_bc = math.floor(cycle_segments * (1.0 - am_volume_fraction) + 0.5)
+    n_bc = max(1, min(cycle_segments - 1, n_bc))
     return (0, 1) if segment % cycle_segments < n_bc else (1, 0)
 
 

@@ -1,0 +1,55 @@
+# Paper preset: the study's own scale, for a cluster (profiles/slurm). About
+# 200 000 particles, Young's moduli divided by 1000 and 20 % of the Rayleigh
+# time step as in the study; runs until the outlet is steady. Expect days on
+# tens of cores; the run resumes from its restart files after a walltime kill.
+study:
+  name: paper
+  preset: paper
+  description: The study's scale (~2e5 particles, E/1000, dt = 0.2 Rayleigh time).
+  seed: 20261214
+
+reductions:
+  stiffness_divisor: 1000.0  # the study's factor
+  density_factor: 1.0
+  notes: The study's own reduction (E / 1000); geometry scaled to a 60 um outlet as in the study.
+
+geometry:
+  lab_parameters: resources/extruder_lab.yaml
+  outlet_diameter: 60.0e-6
+  keep_length_fraction: 1.0
+  filament_length_diameters: 5.0
+  min_clearance: 2.0e-6
+  resolution: {}
+
+feed:
+  fill_time: 2.0
+  packing_fraction: 0.55
+  velocity: 0.02
+  batch_fill_fraction: 0.1
+  sequential_cycle_segments: 20
+
+simulation:
+  rayleigh_fraction: 0.2
+  gravity: 9.81
+  segment_time: 0.02
+  thermo_per_segment: 10
+  max_time: 6.0  # 50 revolutions at 500 rpm; steady state usually stops earlier
+  mpi_ranks: 32
+  neighbor_skin_bc_diameters: 0.25
+  lost_fraction_limit: 0.01
+  snapshot_every_segments: 5
+
+steady_state:
+  window_segments: 20
+  flow_tolerance: 0.05
+  am_fraction_tolerance: 0.02
+  min_particles_out: 2000
+
+properties:
+  voxels_per_bc_diameter: 10
+  solver_tolerance: 1.0e-8
+  conductivity_am: 1.0e-7
+  conductivity_bc: 1.0
+  contact_tolerance: 0.02
+  monte_carlo_points: 1000000
+  resolution_study: [6, 8, 10]

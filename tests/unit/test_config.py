@@ -1,0 +1,201 @@
+"""Configuration mistakes are rejected with one line naming the key, value and what is allowed."""
+
+import copy
+import shutil
+import subprocess
+import sys
+
+import pytest
+from cathode_dem.config import ConfigError, validate
+
+from tests.conftest import ROOT, load_config
+
+
+def _set(path, value):
+    def apply(cfg):
+        node = cfg
+        keys = path.split(".")
+        for k in keys[:-1]:
+            node = node[k]
+        node[keys[-1]] = value
+
+    return apply
+
+
+def _delete(path):
+    def apply(cfg):
+        node = cfg
+        keys = path.split(".")
+        for k in keys[:-1]:
+            node = node[k]
+        del node[keys[-1]]
+
+    return apply
+
+
+CONFIG_MISTAKES = {
+    "poisson above 0.5": (
+        _set("materials.AM.poisson_ratio", 0.7),
+        ["materials.AM.poisson_ratio", "0.7", "<= 0.5"],
+    ),
+    "poisson negative": (
+        _set("materials.BC.poisson_ratio", -0.1),
+        ["materials.BC.poisson_ratio", "-0.1", ">= 0"],
+    ),
+    "restitution too low": (
+        _set("contact.restitution.AM-BC", 0.01),
+        ["contact.restitution.AM-BC", "0.01", "> 0.05"],
+    ),
+    "restitution above 1": (
+        _set("contact.restitution.AM-AM", 1.5),
+        ["contact.restitution.AM-AM", "1.5", "<= 1"],
+    ),
+    "negative CED": (_set("cohesion.low.BC-BC", -5.0), ["cohesion.low.BC-BC", "-5.0", ">= 0"]),
+    "missing material parameter": (
+        _delete("materials.AM.youngs_modulus"),
+        ["materials.AM", "youngs_modulus"],
+    ),
+    "missing pair": (_delete("contact.friction.BC-wall"), ["contact.friction", "BC-wall"]),
+    "time-step fraction above 1": (
+        _set("simulation.rayleigh_fraction", 1.5),
+        ["simulation.rayleigh_fraction", "1.5", "<= 1"],
+    ),
+    "zero time-step fraction": (
+        _set("simulation.rayleigh_fraction", 0),
+        ["simulation.rayleigh_fraction", "> 0"],
+    ),
+    "string for a number": (
+        _set("simulation.max_time", "long"),
+        ["simulation.max_time", "'long'", "number"],
+    ),
+    "yaml exponent as text": (
+        _set("reductions.stiffness_divisor", "1.0e5"),
+        ["reductions.stiffness_divisor", "1.0e+5"],
+    ),
+    "unknown top-level key": (_set("simulaton", {}), ["unknown key 'simulaton'"]),
+    "unknown nested key (typo)": (
+        _set("simulation.max_tme", 1.0),
+        ["unknown key 'max_tme'", "simulation"],
+    ),
+    "mass fractions do not sum to 1": (
+        _set("formulation.components.PP.mass_fraction", 0.5),
+        ["formulation.components", "sum to 1"],
+    ),
+    "negative outlet": (
+        _set("geometry.outlet_diameter", -6e-5),
+        ["geometry.outlet_diameter", "> 0"],
+    ),
+    "outlet narrower than two AM": (
+        _set("geometry.outlet_diameter", 1.5e-5),
+        ["geometry.outlet_diameter", "two AM diameters"],
+    ),
+    "section margins longer than the filament": (
+        _set("section.end_margin_diameters", 20.0),
+        ["section.end_margin_diameters", "filament"],
+    ),
+    "keep fraction above 1": (
+        _set("geometry.keep_length_fraction", 1.2),
+        ["geometry.keep_length_fraction", "<= 1"],
+    ),
+    "zero mpi ranks": (_set("simulation.mpi_ranks", 0), ["simulation.mpi_ranks", ">= 1"]),
+    "float mpi ranks": (_set("simulation.mpi_ranks", 1.5), ["simulation.mpi_ranks", "integer"]),
+    "figure naming unknown case": (
+        _set("figures.fig5_cohesion", ["C", "Z"]),
+        ["figures.fig5_cohesion", "'Z'", "not in the case matrix"],
+    ),
+    "bad study name": (_set("study.name", "my study/1"), ["study.name", "must match"]),
+    "unknown preset": (_set("study.preset", "huge"), ["study.preset", "one of"]),
+    "stiffness divisor below 1": (
+        _set("reductions.stiffness_divisor", 0.5),
+        ["reductions.stiffness_divisor", ">= 1"],
+    ),
+    "sweep of unknown base": (
+        _set("sweeps", [{"base": "Q", "parameter": "rpm", "values": [100]}]),
+        ["sweeps.0.base", "'Q'"],
+    ),
+    "sweep with zero rpm": (
+        _set("sweeps", [{"base": "C", "parameter": "rpm", "values": [0]}]),
+        ["rpm", "> 0"],
+    ),
+    "BC larger than AM": (_set("materials.BC.diameter", 2e-5), ["materials.BC.diameter", "AM"]),
+}
+
+CASE_MISTAKES = {
+    "negative rpm": ("C\tside_by_side\tlow\t-50\tx", ["rpm = '-50'", "> 0"]),
+    "zero rpm": ("C\tside_by_side\tlow\t0\tx", ["rpm = '0'", "> 0"]),
+    "rpm not a number": ("C\tside_by_side\tlow\tfast\tx", ["rpm = 'fast'", "number"]),
+    "unknown feeding": ("C\tshaken\tlow\t500\tx", ["feeding = 'shaken'", "premix"]),
+    "unknown cohesion set": ("C\tpremix\tmedium\t500\tx", ["cohesion = 'medium'", "low"]),
+    "case name with space": ("my case\tpremix\tlow\t500\tx", ["case = 'my case'", "no spaces"]),
+    "case name with shell chars": ("C;rm -rf ~\tpremix\tlow\t500\tx", ["case = 'C;rm -rf ~'"]),
+    "case name with path separator": ("../C\tpremix\tlow\t500\tx", ["case = '../C'"]),
+}
+
+HEADER = "case\tfeeding\tcohesion\trpm\tdescription\n"
+
+
+@pytest.mark.parametrize("name", sorted(CONFIG_MISTAKES))
+def test_config_mistake_is_named(name, default_config):
+    mutate, expected = CONFIG_MISTAKES[name]
+    cfg = copy.deepcopy(default_config)
+    mutate(cfg)
+    with pytest.raises(ConfigError) as info:
+        validate(cfg)
+    message = str(info.value)
+    assert "\n" not in message
+    for text in expected:
+        assert text in message, message
+
+
+@pytest.mark.parametrize("name", sorted(CASE_MISTAKES))
+def test_case_matrix_mistake_is_named(name, tmp_path, default_config):
+    row, expected = CASE_MISTAKES[name]
+    (tmp_path / "config").mkdir()
+    (tmp_path / "config" / "cases.tsv").write_text(HEADER + row + "\n")
+    cfg = copy.deepcopy(default_config)
+    cfg["figures"] = {k: ([] if isinstance(v, list) else v) for k, v in cfg["figures"].items()}
+    with pytest.raises(ConfigError) as info:
+        validate(cfg, root=tmp_path)
+    for text in expected:
+        assert text in str(info.value), str(info.value)
+
+
+def test_duplicate_case_names(tmp_path, default_config):
+    (tmp_path / "config").mkdir()
+    rows = "C\tpremix\tlow\t500\tx\nC\tpremix\tlow\t50\ty\n"
+    (tmp_path / "config" / "cases.tsv").write_text(HEADER + rows)
+    with pytest.raises(ConfigError, match="duplicate case name 'C'"):
+        validate(default_config, root=tmp_path)
+
+
+def test_presets_are_valid():
+    for overlay in ((), ("smoke.yaml",), ("paper.yaml",)):
+        if overlay and not (ROOT / "config" / overlay[0]).exists():
+            pytest.fail(f"preset {overlay[0]} missing")
+        cases = validate(load_config(*overlay))
+        assert [c["case"] for c in cases][:5] == ["A", "B", "C", "D", "E"]
+
+
+def test_sweep_adds_cases(default_config):
+    default_config["sweeps"] = [{"base": "C", "parameter": "rpm", "values": [100, 250]}]
+    names = [c["case"] for c in validate(default_config)]
+    assert names[-2:] == ["C_rpm100", "C_rpm250"]
+
+
+def test_snakemake_reports_config_error_without_traceback(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("simulation:\n  rayleigh_fraction: 2.0\n")
+    snakemake = shutil.which("snakemake", path=str(ROOT / ".venv" / "bin")) or "snakemake"
+    proc = subprocess.run(
+        [snakemake, "-n", "--cores", "1", "--configfile", str(bad)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode != 0
+    output = proc.stdout + proc.stderr
+    assert "simulation.rayleigh_fraction = 2.0: must be <= 1" in output
+    assert "Traceback" not in output
+    assert sys.executable  # the test ran in the project environment

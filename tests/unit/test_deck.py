@@ -1,0 +1,117 @@
+"""Run plan and LIGGGHTS deck for each feeding strategy."""
+
+import math
+
+import pytest
+from cathode_dem import deck, runplan
+from cathode_dem.runplan import feed_schedule
+
+GEOMETRY = {
+    "outlet_diameter": 60e-6,
+    "keep_length_fraction": 0.5,
+    "meshes": {"barrel": "barrel.stl", "screw_left": "screw_left.stl", "screw_right": "s.stl"},
+    "screws": {
+        "screw_left": {"origin": [-5e-5, 0, 0], "axis": [0.1, 0, 0.995], "sense": 1},
+        "screw_right": {"origin": [5e-5, 0, 0], "axis": [-0.1, 0, 0.995], "sense": -1},
+    },
+    "inlets": {
+        "premix": {"block": [-1e-4, 1e-4, -5e-5, 5e-5, 3e-4, 4e-4]},
+        "am": {"block": [-1e-4, -1e-5, -5e-5, 5e-5, 3e-4, 4e-4]},
+        "bc": {"block": [1e-5, 1e-4, -5e-5, 5e-5, 3e-4, 4e-4]},
+    },
+    "box": [-2e-4, 2e-4, -2e-4, 2e-4, -4e-4, 5e-4],
+    "volumes": {"free_volume": 2e-11},
+    "scaled": {"screw_tip_diameter_feed": 2e-4, "channel_depth_feed": 5e-5},
+}
+
+
+def _plan(config, feeding, rpm=500.0, cohesion="low"):
+    case = {"case": "X", "feeding": feeding, "cohesion": cohesion, "rpm": rpm}
+    return runplan.build_plan(config, case, GEOMETRY)
+
+
+@pytest.mark.parametrize("feeding", runplan.FEEDING_STRATEGIES)
+def test_feed_delivers_the_formulation(default_config, feeding):
+    plan = _plan(default_config, feeding)
+    feed = plan["feed"]
+    phi = plan["formulation"]["am_volume_fraction"]
+    dens = plan["materials"]["density"]
+    if feeding == "sequential":
+        # one powder at a time, each at the full volume rate; the schedule shares time
+        cycle = plan["sequential_cycle_segments"]
+        am_time = sum(feed_schedule(feeding, k, cycle, phi)[0] for k in range(cycle)) / cycle
+        v_am = feed["AM"]["volume_rate"] * am_time
+        v_bc = feed["BC"]["volume_rate"] * (1 - am_time)
+        assert v_am / (v_am + v_bc) == pytest.approx(phi, abs=0.5 / cycle)
+    else:
+        v_am = feed["AM"]["mass_rate"] / dens["AM"]
+        v_bc = feed["BC"]["mass_rate"] / dens["BC"]
+        assert v_am / (v_am + v_bc) == pytest.approx(phi)
+    if feeding == "side_by_side":
+        assert feed["AM"]["block"] == GEOMETRY["inlets"]["am"]["block"]
+        assert feed["BC"]["block"] == GEOMETRY["inlets"]["bc"]["block"]
+    else:
+        assert feed["AM"]["block"] == feed["BC"]["block"] == GEOMETRY["inlets"]["premix"]["block"]
+
+
+def test_sequential_feeds_bc_first_then_am():
+    schedule = [feed_schedule("sequential", k, 10, 0.35) for k in range(20)]
+    assert schedule[0] == (0, 1)
+    assert schedule[:7] == [(0, 1)] * 7 and schedule[7:10] == [(1, 0)] * 3
+    assert schedule[10:20] == schedule[:10]
+    assert feed_schedule("premix", 3, 10, 0.35) == (1, 1)
+
+
+def test_time_step_is_fraction_of_rayleigh_time(default_config):
+    plan = _plan(default_config, "premix")
+    assert plan["dt"] / plan["rayleigh_time"] == pytest.approx(0.2)
+    assert plan["rayleigh_limiting_type"] == "AM"
+    assert plan["segment_steps"] % plan["thermo_every"] == 0
+    assert plan["screws"]["screw_left"]["period"] == pytest.approx(60 / 500)
+    # sense -1 flips the rotation axis (right-hand rule)
+    assert plan["screws"]["screw_right"]["axis"] == [0.1, 0, -0.995]
+
+
+@pytest.mark.parametrize("feeding", runplan.FEEDING_STRATEGIES)
+def test_deck_contains_the_study_model(default_config, feeding):
+    plan = _plan(default_config, feeding)
+    text = deck.render_deck(plan)
+    model = "model hertz tangential history cohesion sjkr rolling_friction cdt"
+    assert f"pair_style gran {model}" in text
+    assert (
+        f"fix walls all wall/gran {model} mesh n_meshes 3 meshes barrel screw_left screw_right"
+        in text
+    )
+    assert "fix gravity all gravity 9.81 vector 0.0 0.0 -1.0" in text
+    for name in ("youngsModulus", "poissonsRatio"):
+        assert f"property/global {name} peratomtype" in text
+    for name in (
+        "coefficientRestitution",
+        "coefficientFriction",
+        "coefficientRollingFriction",
+        "cohesionEnergyDensity",
+    ):
+        line = next(ln for ln in text.splitlines() if f"property/global {name}" in ln)
+        assert len(line.split()[7:]) == 9  # 3 x 3 matrix: AM, BC, wall
+    assert "check/timestep/gran" in text
+    assert text.count("insert/rate/region") == 2
+    assert "rotate origin" in text and f"period {60 / 500!r}" in text
+    assert "massflow/mesh" in text and "delete_atoms yes" in text
+
+
+def test_deck_matrices_are_symmetric_and_scaled(default_config):
+    plan = _plan(default_config, "premix", cohesion="high")
+    line = next(ln for ln in deck.render_deck(plan).splitlines() if "cohesionEnergyDensity" in ln)
+    values = [float(v) for v in line.split()[7:]]
+    matrix = [values[0:3], values[3:6], values[6:9]]
+    assert all(matrix[i][j] == matrix[j][i] for i in range(3) for j in range(3))
+    scale = 1000 / default_config["reductions"]["stiffness_divisor"]
+    assert matrix[1][1] == pytest.approx(default_config["cohesion"]["high"]["BC-BC"] * scale)
+
+
+def test_reductions_are_reported(default_config):
+    groups = _plan(default_config, "premix")["reductions"]
+    assert groups["stiffness_divisor"] == default_config["reductions"]["stiffness_divisor"]
+    bcbc = groups["dimensionless_groups"]["BC-BC"]
+    assert 0 < bcbc["cohesion_number_ced_over_estar"] < 1
+    assert math.isfinite(bcbc["inertial_stress_over_estar"])
