@@ -32,18 +32,18 @@ materials:
     diameter: 10.0e-6  # LFP agglomerates (MODEL.md)
     # LiFePO4 first-principles elastic constants: E ~ 125 GPa, nu 0.25-0.3
     # (Maxisch & Ceder, Phys. Rev. B 73, 174112, 2006).
-    youngs_modulus: 1.25e11
+    youngs_modulus: 1.25e+11
     poisson_ratio: 0.25
   BC:
     diameter: 5.0e-6  # binder-carbon, half the AM size so it can form a continuous phase
     # "Fluid-like solid": soft and nearly incompressible. 0.5 GPa, a third of
     # solid PP's ~1.5 GPa, for a PP-carbon composite near its melt; nu 0.45
     # (PP ~0.42, raised towards the incompressible melt). The study's value is unknown.
-    youngs_modulus: 5.0e8
+    youngs_modulus: 5.0e+8
     poisson_ratio: 0.45
   wall:
     # Stainless steel X39CrMo17-1 (MODEL.md).
-    youngs_modulus: 2.0e11
+    youngs_modulus: 2.0e+11
     poisson_ratio: 0.28
 
 # Contact parameters per type pair. The study's table is not available; each
@@ -84,23 +84,23 @@ contact:
 cohesion:
   low:
     AM-AM: 0.0
-    AM-BC: 5.0e3
-    BC-BC: 5.0e3
+    AM-BC: 5.0e+3
+    BC-BC: 5.0e+3
     AM-wall: 0.0
-    BC-wall: 2.5e3
+    BC-wall: 2.5e+3
     wall-wall: 0.0
   high:
     AM-AM: 0.0
-    AM-BC: 1.5e4
-    BC-BC: 1.5e4
+    AM-BC: 1.5e+4
+    BC-BC: 1.5e+4
     AM-wall: 0.0
-    BC-wall: 2.5e3
+    BC-wall: 2.5e+3
     wall-wall: 0.0
 
 reductions:
   # Young's moduli of all materials are divided by this (the study: 1000).
   # 1e5 gives a 10x larger time step than the study's.
-  stiffness_divisor: 1.0e5
+  stiffness_divisor: 1.0e+5
   # Densities are multiplied by this (1 = physical). Raising it lengthens the
   # time step as sqrt(factor) but raises inertial stresses by the same factor.
   density_factor: 1.0

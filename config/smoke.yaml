@@ -12,7 +12,7 @@ reductions:
   stiffness_divisor: 1.0e+6
   density_factor: 1.0
   notes: >-
-    Stiffness divided by 1e+6 (the study: 1e+3) with CED scaled alike, screws
+    Stiffness divided by 1e6 (the study: 1e3) with CED scaled alike, screws
     cut to their last 10 %, 8 ms of simulated time.
 
 geometry:
