@@ -1,0 +1,226 @@
+"""Electrode properties of a filament section, its resolution study, and the case table.
+
+Combines the voxel image (:mod:`voxels`), the transport solves (:mod:`transport`)
+and the coordination numbers (:mod:`structure`) into one JSON-ready dict in SI.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.optimize import brentq
+
+from cathode_dem import structure, transport, voxels
+from cathode_dem.io import read_json, write_text
+
+#: Parameters of :func:`compute_properties` and their defaults (justified in the docs).
+DEFAULT_PARAMS = {
+    "voxels_per_bc_diameter": 8.0,
+    "bc_diameter": 5e-6,
+    "solver_tolerance": 1e-8,
+    "conductivity_am": 1e-7,
+    "conductivity_bc": 10.0,
+    "contact_tolerance": 0.02,
+    "monte_carlo_points": 1_000_000,
+    "seed": 0,
+    "resolution_study": None,
+    "resolution_tolerance": 0.05,
+}
+
+UNITS = {
+    "porosity": "1 (fraction of the cylinder volume)",
+    "electrical_conductivity": "S/m",
+    "effective_diffusivity": "1 (D_eff/D0)",
+    "tortuosity_factor": "1",
+    "macmullin_number": "1",
+    "bc_coordination_number": "1 (contacts per particle)",
+    "voxel_size": "m",
+    "bc_diameter": "m",
+    "conductivity_am": "S/m",
+    "conductivity_bc": "S/m",
+    "solver_residual": "1 (||b - A x|| / ||b||)",
+}
+
+#: Scalar keys of a property file, the columns of the case table.
+TABLE_KEYS = (
+    "porosity",
+    "porosity_percolating",
+    "porosity_exact",
+    "porosity_exact_stderr",
+    "electrical_conductivity",
+    "effective_diffusivity",
+    "tortuosity_factor",
+    "tortuosity_factor_percolating",
+    "macmullin_number",
+    "bc_coordination_number",
+    "n_particles",
+    "voxel_size",
+)
+
+
+def _params(params: dict) -> dict:
+    unknown = set(params) - set(DEFAULT_PARAMS)
+    if unknown:
+        raise KeyError(
+            f"unknown property parameters {sorted(unknown)}; allowed {sorted(DEFAULT_PARAMS)}"
+        )
+    return {**DEFAULT_PARAMS, **params}
+
+
+def resolution_study(
+    particles: dict,
+    cylinder: dict,
+    resolutions: Sequence[float],
+    bc_diameter: float = DEFAULT_PARAMS["bc_diameter"],
+    solver_tolerance: float = DEFAULT_PARAMS["solver_tolerance"],
+    assumed_order: float = 1.0,
+) -> dict:
+    """Tortuosity factor at 2-3 resolutions (voxels per BC diameter), Richardson-extrapolated.
+
+    Model ``tau(h) = tau_0 + C h^p``. With three resolutions ``p`` is estimated
+    (root in 0.05..8 of the three-point equation); with two, or if the three are
+    not monotonically convergent, ``p = assumed_order`` (1: the staircase
+    boundaries of voxelised spheres give first-order errors) on the two finest.
+    ``relative_error[i] = |tau_i - tau_0| / tau_0``.
+    """
+    res = sorted(float(r) for r in resolutions)
+    if len(res) not in (2, 3):
+        raise ValueError(f"resolution study needs 2 or 3 resolutions, got {resolutions}")
+    taus, diffusivities = [], []
+    for n in res:
+        grid = voxels.voxelize(particles, cylinder, n, bc_diameter)
+        pore = transport.pore_diffusivity(grid.labels, grid.voxel_size, solver_tolerance)
+        taus.append(pore["tortuosity_factor"])
+        diffusivities.append(pore["effective_diffusivity"])
+    out = {
+        "voxels_per_bc_diameter": res,
+        "voxel_size": [bc_diameter / n for n in res],
+        "tortuosity_factor": taus,
+        "effective_diffusivity": diffusivities,
+        "tortuosity_factor_extrapolated": None,
+        "order": None,
+        "order_source": None,
+        "relative_error": None,
+    }
+    if any(t is None for t in taus):
+        out["note"] = "no percolating pore path at some resolution: no extrapolation"
+        return out
+    h = np.array([1.0 / n for n in res[::-1]])  # coarse to fine
+    t = np.array(taus[::-1])
+    order, source = assumed_order, "assumed"
+    if len(res) == 3 and (t[0] - t[1]) * (t[1] - t[2]) > 0:
+
+        def mismatch(p: float) -> float:
+            return (t[0] - t[1]) * (h[1] ** p - h[2] ** p) - (t[1] - t[2]) * (h[0] ** p - h[1] ** p)
+
+        if mismatch(0.05) * mismatch(8.0) < 0:
+            order, source = (
+                brentq(mismatch, 0.05, 8.0, xtol=1e-10),
+                "estimated from three resolutions",
+            )
+    tau0 = t[-1] - (t[-2] - t[-1]) * h[-1] ** order / (h[-2] ** order - h[-1] ** order)
+    out.update(
+        tortuosity_factor_extrapolated=float(tau0),
+        order=float(order),
+        order_source=source,
+        relative_error=[float(abs(tau - tau0) / tau0) for tau in taus],
+    )
+    return out
+
+
+def coarsest_resolution(study: dict, tolerance: float = 0.05) -> float | None:
+    """Coarsest resolution of a study whose estimated relative error is <= ``tolerance``."""
+    if study["relative_error"] is None:
+        return None
+    ok = [
+        n
+        for n, e in zip(study["voxels_per_bc_diameter"], study["relative_error"], strict=True)
+        if e <= tolerance
+    ]
+    return min(ok) if ok else None
+
+
+def compute_properties(section: dict, cylinder: dict, params: dict) -> dict:
+    """All electrode properties and structure metrics of a section (see ``UNITS``)."""
+    p = _params(params)
+    notes = []
+    grid = voxels.voxelize(section, cylinder, p["voxels_per_bc_diameter"], p["bc_diameter"])
+    porosity_exact, porosity_stderr = voxels.exact_porosity(
+        section, cylinder, grid.axial_range, int(p["monte_carlo_points"]), int(p["seed"])
+    )
+    pore = transport.pore_diffusivity(grid.labels, grid.voxel_size, p["solver_tolerance"])
+    if "note" in pore:
+        notes.append(pore["note"])
+    elec = transport.electrical_conductivity(
+        grid.labels,
+        grid.voxel_size,
+        p["conductivity_am"],
+        p["conductivity_bc"],
+        p["solver_tolerance"],
+    )
+    if elec.percolating_cells == 0:
+        notes.append("no solid path connects the two ends: electrical conductivity 0")
+    coord = structure.coordination_numbers(section, cylinder, p["contact_tolerance"])
+    if coord["bc_coordination_number"] is None:
+        notes.append("no BC particle far enough from the section boundary: no coordination number")
+    types = np.asarray(section["types"])
+    out = {
+        "porosity": pore["porosity"],
+        "porosity_percolating": pore["porosity_percolating"],
+        "porosity_exact": porosity_exact,
+        "porosity_exact_stderr": porosity_stderr,
+        "porosity_convention": pore["porosity_convention"],
+        "phase_fractions": {"AM": grid.fraction(voxels.AM), "BC": grid.fraction(voxels.BC)},
+        "electrical_conductivity": elec.sigma_eff,
+        "solid_percolating_fraction": elec.percolating_fraction,
+        "effective_diffusivity": pore["effective_diffusivity"],
+        "tortuosity_factor": pore["tortuosity_factor"],
+        "tortuosity_factor_percolating": pore["tortuosity_factor_percolating"],
+        "macmullin_number": pore["macmullin_number"],
+        "bc_coordination_number": coord["bc_coordination_number"],
+        "bc_coordination_distribution": coord["bc_coordination_distribution"],
+        "coordination_numbers": coord["coordination_numbers"],
+        "coordination_counted": coord["n_counted"],
+        "voxel_size": grid.voxel_size,
+        "voxels_per_bc_diameter": float(p["voxels_per_bc_diameter"]),
+        "voxel_grid_shape": list(grid.labels.shape),
+        "voxel_axial_range": list(grid.axial_range),
+        "solver_tolerance": float(p["solver_tolerance"]),
+        "solver_residual": {"diffusion": pore["result"].residual, "electrical": elec.residual},
+        "solver_iterations": {
+            "diffusion": pore["result"].iterations,
+            "electrical": elec.iterations,
+        },
+        "solver_method": transport.METHOD,
+        "n_particles": int(types.size),
+        "n_particles_by_type": {"AM": int((types == 1).sum()), "BC": int((types == 2).sum())},
+        "resolution_study": None,
+        "params": p,
+        "units": UNITS,
+        "notes": notes,
+    }
+    if p["resolution_study"]:
+        study = resolution_study(
+            section, cylinder, p["resolution_study"], p["bc_diameter"], p["solver_tolerance"]
+        )
+        study["coarsest_within_tolerance"] = coarsest_resolution(study, p["resolution_tolerance"])
+        out["resolution_study"] = study
+    return out
+
+
+def write_properties_table(
+    json_paths: Sequence[str | os.PathLike[str]],
+    case_names: Sequence[str],
+    tsv_path: str | os.PathLike[str],
+) -> None:
+    """One row per case with the scalar properties (SI, as in the JSON files; empty = null)."""
+    if len(json_paths) != len(case_names):
+        raise ValueError(f"{len(json_paths)} property files for {len(case_names)} cases")
+    lines = ["\t".join(("case", *TABLE_KEYS))]
+    for path, case in zip(json_paths, case_names, strict=True):
+        props = read_json(path)
+        values = ["" if props[k] is None else repr(props[k]) for k in TABLE_KEYS]
+        lines.append("\t".join((case, *values)))
+    write_text(tsv_path, "\n".join(lines) + "\n")

@@ -1,0 +1,192 @@
+"""Structure metrics of particle sets: coordination numbers, partial RDFs, Lacey mixing index.
+
+Particle types: 1 = AM, 2 = BC.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from cathode_dem.section import local_coordinates
+
+TYPE_NAMES = {1: "AM", 2: "BC"}
+
+
+def contact_pairs(
+    x: np.ndarray, radius: np.ndarray, contact_tolerance: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs ``i < j`` with centre distance ``<= (r_i + r_j) (1 + contact_tolerance)``."""
+    x = np.asarray(x, dtype=float)
+    radius = np.asarray(radius, dtype=float)
+    if len(x) < 2:
+        return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+    reach = 2.0 * radius.max() * (1.0 + contact_tolerance)
+    pairs = cKDTree(x).query_pairs(reach, output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    dist = np.linalg.norm(x[i] - x[j], axis=1)
+    touching = dist <= (radius[i] + radius[j]) * (1.0 + contact_tolerance)
+    return i[touching], j[touching]
+
+
+def interior_mask(section: dict, cylinder: dict, distance: float) -> np.ndarray:
+    """Particles farther than ``distance`` from the cylinder wall and the section ends."""
+    local = local_coordinates(section["x"], cylinder)
+    lo, hi = section["axial_range"]
+    wall = cylinder["radius"] - np.hypot(local[:, 1], local[:, 2])
+    return (wall > distance) & (local[:, 0] - lo > distance) & (hi - local[:, 0] > distance)
+
+
+def coordination_numbers(
+    section: dict,
+    cylinder: dict,
+    contact_tolerance: float = 0.02,
+    boundary_distance: float | None = None,
+) -> dict:
+    """Mean coordination numbers per type pair and the BC-BC distribution.
+
+    ``"AM-BC"`` is the mean number of BC contacts of an AM particle (and so on).
+    Contacts are counted with every particle of the section, but only particles
+    farther than ``boundary_distance`` (default: the largest particle diameter)
+    from the wall and the ends are averaged, so truncated neighbourhoods do not
+    lower the numbers. The BC-BC number is that of the BC network with AM
+    removed. ``contact_tolerance`` accepts gaps up to that fraction of
+    ``r_i + r_j`` as contacts.
+    """
+    radius = np.asarray(section["radius"], dtype=float)
+    types = np.asarray(section["types"])
+    if boundary_distance is None:
+        boundary_distance = 2.0 * float(np.max(radius, initial=0.0))
+    i, j = contact_pairs(section["x"], radius, contact_tolerance)
+    counted = interior_mask(section, cylinder, boundary_distance)
+    per_type = {}
+    for t_other in TYPE_NAMES:
+        hits = np.bincount(i[types[j] == t_other], minlength=len(types)) + np.bincount(
+            j[types[i] == t_other], minlength=len(types)
+        )
+        per_type[t_other] = hits
+    means: dict[str, float | None] = {}
+    n_counted = {}
+    for t_self, name_self in TYPE_NAMES.items():
+        sel = counted & (types == t_self)
+        n_counted[name_self] = int(sel.sum())
+        for t_other, name_other in TYPE_NAMES.items():
+            means[f"{name_self}-{name_other}"] = (
+                float(per_type[t_other][sel].mean()) if sel.any() else None
+            )
+    bc_numbers = per_type[2][counted & (types == 2)]
+    return {
+        "bc_coordination_number": means["BC-BC"],
+        "bc_coordination_distribution": {
+            "coordination_number": list(range(int(bc_numbers.max(initial=0)) + 1)),
+            "count": np.bincount(bc_numbers).tolist() if bc_numbers.size else [],
+        },
+        "coordination_numbers": means,
+        "n_counted": n_counted,
+        "contact_tolerance": float(contact_tolerance),
+        "boundary_distance": float(boundary_distance),
+    }
+
+
+def uniform_points(
+    inside: Callable[[np.ndarray], np.ndarray],
+    lower: Sequence[float],
+    upper: Sequence[float],
+    n: int,
+    seed: int,
+) -> np.ndarray:
+    """``n`` points uniform in ``{p in box : inside(p)}`` by rejection from the box."""
+    rng = np.random.default_rng(seed)
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    found: list[np.ndarray] = []
+    n_found = 0
+    while n_found < n:
+        trial = lower + (upper - lower) * rng.random((max(2 * (n - n_found), 1000), 3))
+        trial = trial[np.asarray(inside(trial), dtype=bool)]
+        if n_found == 0 and len(trial) == 0:
+            raise ValueError("inside() accepted none of the first trial points in the box")
+        found.append(trial)
+        n_found += len(trial)
+    return np.concatenate(found)[:n]
+
+
+def _ordered_pair_counts(a: cKDTree, b: cKDTree, r_edges: np.ndarray) -> np.ndarray:
+    """Ordered pairs (self pairs excluded by the difference) per distance bin."""
+    return np.diff(a.count_neighbors(b, r_edges).astype(float))
+
+
+def partial_rdfs(
+    x: np.ndarray,
+    types: np.ndarray,
+    r_edges: np.ndarray,
+    reference: np.ndarray,
+) -> dict:
+    """Partial radial distribution functions AM-AM, AM-BC, BC-BC in a finite domain.
+
+    Edge correction without the domain's shape: ``reference`` is a large set of
+    points uniform in the domain the particles occupy; its pair-distance
+    histogram, normalised by ``M (M - 1)``, is the pair-distance distribution of
+    the domain itself. ``g_ab(r) = [C_ab(r) / (N_a N_b)] / [C_ref(r) / (M (M - 1))]``
+    with ``C`` ordered pair counts (``N_b -> N_a - 1`` for a = b). A uniform point
+    set in the same domain gives g = 1. ``g_stderr`` is the Poisson estimate
+    ``g sqrt(1/C_ab + 1/C_ref)``.
+    """
+    x = np.asarray(x, dtype=float)
+    types = np.asarray(types)
+    r_edges = np.asarray(r_edges, dtype=float)
+    m = len(reference)
+    ref_tree = cKDTree(reference)
+    ref = _ordered_pair_counts(ref_tree, ref_tree, r_edges) / (m * (m - 1.0))
+    trees = {t: cKDTree(x[types == t]) for t in TYPE_NAMES}
+    sizes = {t: int((types == t).sum()) for t in TYPE_NAMES}
+    g, err = {}, {}
+    for ta, tb in ((1, 1), (1, 2), (2, 2)):
+        name = f"{TYPE_NAMES[ta]}-{TYPE_NAMES[tb]}"
+        n_pairs = sizes[ta] * (sizes[tb] - (ta == tb))
+        counts = _ordered_pair_counts(trees[ta], trees[tb], r_edges)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            g_ab = np.where(ref > 0, counts / n_pairs / ref, np.nan)
+            e_ab = g_ab * np.sqrt(1.0 / counts + 1.0 / (ref * m * (m - 1.0)))
+        g[name] = g_ab
+        err[name] = np.where(counts > 0, e_ab, np.nan)
+    return {"r": 0.5 * (r_edges[1:] + r_edges[:-1]), "r_edges": r_edges, "g": g, "g_stderr": err}
+
+
+def lacey_index(x: np.ndarray, types: np.ndarray, cell_size: float, min_particles: int = 2) -> dict:
+    """Lacey mixing index of AM (type 1) over a cubic grid of cells.
+
+    ``M = (s0^2 - s^2) / (s0^2 - sr^2)`` with ``p`` the overall AM number
+    fraction, ``s^2 = sum_k n_k (c_k - p)^2 / N`` the particle-weighted variance of
+    the cell AM fractions ``c_k``, ``s0^2 = p (1 - p)`` (fully segregated) and
+    ``sr^2 = p (1 - p) K / N`` (random: expected ``s^2`` of a random mixture over
+    the same K cells). 0 = segregated, 1 = random. Only cells with at least
+    ``min_particles`` particles count.
+    """
+    x = np.asarray(x, dtype=float)
+    is_am = np.asarray(types) == 1
+    cell = np.floor((x - x.min(axis=0)) / cell_size).astype(np.int64)
+    _, cell_id = np.unique(cell, axis=0, return_inverse=True)
+    cell_id = cell_id.ravel()
+    n_k = np.bincount(cell_id)
+    am_k = np.bincount(cell_id, weights=is_am.astype(float))
+    used = n_k >= min_particles
+    n_k, am_k = n_k[used], am_k[used]
+    n_total, n_cells = int(n_k.sum()), int(used.sum())
+    if n_total == 0:
+        raise ValueError(f"no cell of size {cell_size} m holds {min_particles} particles")
+    p = am_k.sum() / n_total
+    s2 = float(np.sum(n_k * (am_k / n_k - p) ** 2) / n_total)
+    s0 = p * (1.0 - p)
+    sr = s0 * n_cells / n_total
+    return {
+        "lacey_index": (s0 - s2) / (s0 - sr) if s0 > sr else None,
+        "am_fraction": p,
+        "variance": s2,
+        "variance_segregated": s0,
+        "variance_random": sr,
+        "n_cells": n_cells,
+        "n_particles": n_total,
+        "cell_size": float(cell_size),
+    }
