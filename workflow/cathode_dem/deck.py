@@ -126,7 +126,7 @@ def render_deck(plan: dict) -> str:
             f'  "fix feed_{key} {key} insert/rate/region seed {plan["seeds"][ptype][2]} '
             f"distributiontemplate dist_{key} nparticles INF massrate {_num(feed['mass_rate'])} "
             f"insert_every {feed['insert_every']} overlapcheck yes all_in yes "
-            f"vel constant 0.0 0.0 {_num(-plan['feed_velocity'])} "
+            f"vel constant 0.0 0.0 {_num(-feed['velocity'])} "
             f'region inlet_{key} ntry_mc 10000" &',
             f'  "variable in_{key} equal f_feed_{key}[2]" &',
             f'  "variable n_in_{key} equal f_feed_{key}[1]" &',
@@ -140,10 +140,11 @@ def render_deck(plan: dict) -> str:
         "count once delete_atoms yes",
         "fix out_bc bc massflow/mesh mesh outlet_face vec_side 0.0 0.0 -1.0 "
         "count once delete_atoms yes",
-        "variable out_am equal f_out_am[1]",
-        "variable out_bc equal f_out_bc[1]",
-        "variable n_out_am equal f_out_am[2]",
-        "variable n_out_bc equal f_out_bc[2]",
+        # deleted mass and count: a particle counted as crossing is removed a step later
+        "variable out_am equal f_out_am[5]",
+        "variable out_bc equal f_out_bc[5]",
+        "variable n_out_am equal f_out_am[6]",
+        "variable n_out_bc equal f_out_bc[6]",
         "variable n_am equal count(am)",
         "variable n_bc equal count(bc)",
         f"fix timestep_check all check/timestep/gran {plan['thermo_every']} "

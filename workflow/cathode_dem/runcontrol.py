@@ -458,6 +458,11 @@ def finalize(
     snap_io.write_pvd(vtk_dir / "particles.pvd", entries)
     counts = totals(segs)
     dens = plan["materials"]["density"]
+    seg_time = plan["segment_steps"] * plan["dt"]
+    requested = {
+        t: sum(s["feed"][t] for s in segs) * seg_time * plan["feed"][t]["mass_rate"]
+        for t in ("AM", "BC")
+    }
     wall = sum(s["wall_time"] for s in segs)
     particle_steps = sum(s["particle_steps"] for s in segs)
     final = snaps[-1]
@@ -473,6 +478,10 @@ def finalize(
         "stop_reason": progress["stop_reason"],
         "steady_state": progress["steady_state_metrics"],
         "particles": counts,
+        "feed_delivered_fraction": {
+            t: counts["mass_fed"][t] / requested[t] if requested[t] > 0 else None
+            for t in ("AM", "BC")
+        },
         "fed_am_volume_fraction": volume_fraction_am(counts["mass_fed"], dens),
         "outlet_am_volume_fraction": volume_fraction_am(counts["mass_out"], dens),
         "target_am_volume_fraction": plan["formulation"]["am_volume_fraction"],

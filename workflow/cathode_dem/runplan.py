@@ -84,6 +84,7 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
             "mass_rate": mass_rate,
             "volume_rate": solid_rate * share,
             "insert_every": insert_every,
+            "velocity": _feed_velocity(block, solid_rate * share, feed_cfg),
         }
 
     e_star = {
@@ -125,7 +126,6 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "thermo_every": thermo_every,
         "max_segments": max_segments,
         "max_time": sim_cfg["max_time"],
-        "feed_velocity": feed_cfg["velocity"],
         "feed_packing_fraction": feed_cfg["packing_fraction"],
         "free_volume": geometry["volumes"]["free_volume"],
         "feed": feed,
@@ -155,9 +155,21 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "steady_state": config["steady_state"],
         "lost_fraction_limit": sim_cfg["lost_fraction_limit"],
         "snapshot_every_segments": sim_cfg["snapshot_every_segments"],
-        "reductions": reduction_report(config, sim, e_star, geometry, rpm),
+        "reductions": reduction_report(
+            config, sim, e_star, geometry, rpm, max(f["velocity"] for f in feed.values())
+        ),
     }
     return plan
+
+
+def _feed_velocity(block, volume_rate, feed_cfg) -> float:
+    """Insertion speed: the configured one, or faster when the inlet needs it to pass the rate.
+
+    Each batch fills ``batch_fill_fraction`` of the block and must leave it
+    before the next batch arrives, so the stream needs volume_rate / (fraction * area).
+    """
+    area = (block[1] - block[0]) * (block[3] - block[2])
+    return max(feed_cfg["velocity"], volume_rate / (feed_cfg["batch_fill_fraction"] * area))
 
 
 def _insert_every(block, volume_rate, particle_volume, dt, feed_cfg) -> int:
@@ -169,7 +181,9 @@ def _insert_every(block, volume_rate, particle_volume, dt, feed_cfg) -> int:
     return max(steps, math.ceil(particle_volume / (volume_rate * dt)))
 
 
-def reduction_report(config: dict, sim, e_star: dict, geometry: dict, rpm: float) -> dict:
+def reduction_report(
+    config: dict, sim, e_star: dict, geometry: dict, rpm: float, feed_speed: float
+) -> dict:
     """What this preset reduced against the physical system, and the groups that change.
 
     Estimates use the screw flight-tip speed as the velocity scale and the
@@ -193,6 +207,9 @@ def reduction_report(config: dict, sim, e_star: dict, geometry: dict, rpm: float
             "impact_overlap_over_radius_at_tip_speed": mat.impact_overlap(
                 rho, d / 2.0, es, tip_speed
             ),
+            "impact_overlap_over_radius_at_feed_speed": mat.impact_overlap(
+                rho, d / 2.0, es, feed_speed
+            ),
             "inertial_number_vs_cohesive_stress": shear_rate * d * math.sqrt(rho / c)
             if c > 0
             else None,
@@ -209,6 +226,7 @@ def reduction_report(config: dict, sim, e_star: dict, geometry: dict, rpm: float
         "max_time": config["simulation"]["max_time"],
         "screw_revolutions_at_max_time": config["simulation"]["max_time"] * rpm / 60.0,
         "tip_speed": tip_speed,
+        "feed_speed": feed_speed,
         "shear_rate": shear_rate,
         "dimensionless_groups": groups,
         "notes": config["reductions"].get("notes", ""),

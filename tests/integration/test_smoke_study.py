@@ -1,0 +1,105 @@
+"""The whole smoke DAG runs end to end on real LIGGGHTS; every output exists and is sane."""
+
+import json
+import math
+
+import h5py
+import pandas as pd
+import pytest
+from cathode_dem import snapshots
+
+from tests.integration.conftest import snakemake
+
+pytestmark = [pytest.mark.integration, pytest.mark.liggghts]
+CASES = ["A", "B", "C", "D", "E"]
+
+
+def _finite_numbers(obj):
+    if isinstance(obj, dict):
+        for v in obj.values():
+            yield from _finite_numbers(v)
+    elif isinstance(obj, list):
+        for v in obj:
+            yield from _finite_numbers(v)
+    elif isinstance(obj, (int, float)) and not isinstance(obj, bool):
+        yield obj
+
+
+def test_every_stage_wrote_its_outputs(smoke_study):
+    res = smoke_study / "results" / "smoke"
+    geometry = json.loads((res / "geometry" / "geometry.json").read_text())
+    for mesh in geometry["meshes"].values():
+        assert (res / "geometry" / mesh).stat().st_size > 0
+    assert pd.read_csv(res / "cases.tsv", sep="\t")["case"].tolist() == CASES
+    for case in CASES:
+        for path in (
+            f"sim/{case}/run.json",
+            f"sim/{case}/snapshots.h5",
+            f"sim/{case}/vtk/particles.pvd",
+            f"section/{case}.h5",
+            f"section/{case}.vtp",
+            f"properties/{case}.json",
+            f"structure/{case}.json",
+        ):
+            assert (res / path).stat().st_size > 0, path
+    for fig in (
+        "fig2_geometry",
+        "fig3_mixing",
+        "fig4_filling",
+        "fig5_cohesion",
+        "fig6_speed",
+        "fig7_coordination",
+    ):
+        for ext in ("pdf", "png"):
+            assert (res / "figures" / f"{fig}.{ext}").stat().st_size > 1000, fig
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_run_record_is_complete_and_physical(smoke_study, case):
+    run = json.loads((smoke_study / f"results/smoke/sim/{case}/run.json").read_text())
+    assert run["stop_reason"] in ("steady_state", "max_time")
+    p = run["particles"]
+    assert p["fed"]["AM"] > 0 and p["fed"]["BC"] > 0
+    assert p["inside"] > 0 and p["lost"] >= 0
+    assert p["fed"]["AM"] + p["fed"]["BC"] == p["inside"] + sum(p["out"].values()) + p["lost"]
+    assert 0 < run["fed_am_volume_fraction"] < 1
+    assert run["time_step_over_rayleigh_time"] == pytest.approx(0.2)
+    assert run["particle_steps_per_second"] > 0
+    assert run["reductions"]["stiffness_divisor"] == 1e6
+    assert "LIGGGHTS" in run["software"]["liggghts"]
+    for value in _finite_numbers(run):
+        assert math.isfinite(value)
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_snapshots_hold_the_particles(smoke_study, case):
+    path = smoke_study / f"results/smoke/sim/{case}/snapshots.h5"
+    assert snapshots.snapshot_count(path) >= 2
+    final = snapshots.read_snapshot(path, -1)
+    assert set(final["type"].tolist()) <= {1, 2}
+    assert final["x"].shape == (len(final["id"]), 3)
+    with h5py.File(path) as f:
+        assert f.attrs["units"] == "SI"
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_properties_are_bounded(smoke_study, case):
+    props = json.loads((smoke_study / f"results/smoke/properties/{case}.json").read_text())
+    assert 0 < props["porosity"] < 1
+    assert 0 <= props["porosity_percolating"] <= props["porosity"]
+    assert props["bc_coordination_number"] >= 0
+    assert props["electrical_conductivity"] >= 0
+    d = props["effective_diffusivity"]
+    assert 0 <= d <= props["porosity"] + 1e-9  # D_eff/D0 cannot exceed the porosity
+    if d > 0:
+        assert props["tortuosity_factor"] >= 1 - 1e-6
+
+
+def test_properties_table_lists_every_case(smoke_study):
+    table = pd.read_csv(smoke_study / "results/smoke/properties.tsv", sep="\t")
+    assert table["case"].tolist() == CASES
+
+
+def test_rerun_is_a_no_op(smoke_study):
+    proc = snakemake(smoke_study, "-n", "--cores", "2", "--configfile", "config/smoke.yaml")
+    assert "Nothing to be done" in proc.stdout + proc.stderr
