@@ -41,6 +41,10 @@ rule structure:
         geometry=rules.geometry.output.geometry,
     output:
         structure=f"{RESULTS}/structure/{{case}}.json",
+    params:
+        am_diameter=config["materials"]["AM"]["diameter"],
+        rdf_bins=60,
+        seed=config["study"]["seed"],
     log:
         f"{LOGS}/structure/{{case}}.log",
     benchmark:

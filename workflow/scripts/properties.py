@@ -9,9 +9,7 @@ from cathode_dem.io import read_json, write_json
 def main(smk):
     sec = section.read_section_h5(smk.input.section)
     cylinder = read_json(smk.input.geometry)["filament"]
-    params = dict(
-        smk.params.properties, bc_diameter=smk.params.bc_diameter, seed=smk.params.seed
-    )
+    params = dict(smk.params.properties, bc_diameter=smk.params.bc_diameter, seed=smk.params.seed)
     result = properties.compute_properties(sec, cylinder, params)
     write_json(smk.output.properties, result)
     logging.info(
