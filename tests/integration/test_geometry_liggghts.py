@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from cathode_dem.geometry import build_geometry, load_lab_parameters, read_stl
 from cathode_dem.meshcheck import rotate
 

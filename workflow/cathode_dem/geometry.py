@@ -1,4 +1,4 @@
-"""Parametric conical twin-screw extruder: lab dimensions -> scaled, validated STL walls + geometry.json.
+"""Parametric conical twin-screw extruder: lab dimensions -> scaled, validated STL + geometry.json.
 
 The machine stands vertical: feed throat on top, two intermeshing conical screws whose
 axes converge downward, a die narrowing to the outlet at z = 0 and the filament
@@ -528,7 +528,7 @@ def _wall_meshes(d: _Dims, left: _Screw, res: dict) -> dict[str, tuple[np.ndarra
 
 
 def _inlets(d: _Dims, throat_ring: np.ndarray, screw_top_z: float, margin: float) -> dict:
-    """Insertion blocks in the throat: premix over both screws, AM over the left, BC over the right."""
+    """Insertion blocks in the throat: premix over both screws, AM over the left, BC the right."""
     n_lobe = len(throat_ring) // 2
     half = 0.5 * float(d.centre_distance(d.length_modelled))
     centre = np.array([-half, 0.0])
@@ -614,17 +614,17 @@ def _swept_bounds(mesh: Mesh, scr: _Screw) -> np.ndarray:
 
 
 def _scaled_dimensions(d: _Dims, scale: float, triangles_total: int) -> dict:
-    p, s_cut, L = d.p, d.length_modelled, d.p["screw_length"]
+    p, s_cut, full = d.p, d.length_modelled, d.p["screw_length"]
     out = {k: p[k] for k in LENGTH_KEYS}
     out.update(
         flight_starts=p["flight_starts"],
         flank_angle_deg=p["flank_angle_deg"],
         rotation=p["rotation"],
-        channel_depth_feed=float(d.r_tip(L) - d.r_root(L)),
+        channel_depth_feed=float(d.r_tip(full) - d.r_root(full)),
         channel_depth_tip=float(d.r_tip(0.0) - d.r_root(0.0)),
-        centre_distance_feed=float(d.centre_distance(L)),
+        centre_distance_feed=float(d.centre_distance(full)),
         centre_distance_tip=float(d.centre_distance(0.0)),
-        barrel_diameter_feed=float(2 * d.r_barrel(L)),
+        barrel_diameter_feed=float(2 * d.r_barrel(full)),
         barrel_diameter_tip=float(2 * d.r_barrel(0.0)),
         axis_tilt_deg=math.degrees(d.tilt),
         convergence_angle_deg=2.0 * math.degrees(d.tilt),

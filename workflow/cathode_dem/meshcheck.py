@@ -272,7 +272,7 @@ def _segment_hits_triangle(
 
 
 def triangle_distances(ta: np.ndarray, tb: np.ndarray) -> np.ndarray:
-    """Exact distances between triangle pairs ta[k], tb[k] (shape (P, 3, 3)); 0 if they intersect."""
+    """Exact distances between triangle pairs ta[k], tb[k] (P, 3, 3); 0 where they intersect."""
     d = np.full(len(ta), np.inf)
     for i in range(3):
         d = np.minimum(d, _point_triangle(ta[:, i], tb[:, 0], tb[:, 1], tb[:, 2]))
@@ -342,7 +342,7 @@ def _distance(a: _Prepared, b: _Prepared, cutoff: float) -> tuple[float, int, in
 
 
 def mesh_distance(a: Mesh, b: Mesh, cutoff: float) -> float:
-    """Smallest distance between meshes ``a`` and ``b`` (0 if they intersect), capped at ``cutoff``."""
+    """Smallest distance between meshes ``a`` and ``b`` (0 if they intersect), capped."""
     return _distance(_prepare(a.vertices, a.faces), _prepare(b.vertices, b.faces), cutoff)[0]
 
 
