@@ -1,0 +1,24 @@
+# Local runs (laptop, workstation, CI): `snakemake --profile profiles/default`.
+# Anything here can be overridden on the command line, e.g. `--cores 8`.
+
+# Two cores by default. The MPI rule `simulate` asks for `threads` equal to its
+# MPI ranks, so `--cores N` never starts more ranks than N.
+cores: 2
+# Show every shell command (MPI launch lines included) as it runs.
+printshellcmds: true
+# Print the log of a failed job, so a LIGGGHTS abort is visible in the terminal.
+show-failed-logs: true
+# After Ctrl-C or a crash, redo what was left half-written instead of stopping
+# with "incomplete files"; simulations resume from their own restart files.
+rerun-incomplete: true
+# Stop at the first failure: locally a failure is a bug or a bad config, not a
+# cluster hiccup, and nothing is gained by carrying on.
+keep-going: false
+retries: 0
+
+set-resources:
+  simulate:
+    # Local MPI launcher for `{resources.mpi} -n {resources.tasks} liggghts ...`.
+    # --allow-run-as-root: containers and CI run as root; harmless otherwise.
+    # --oversubscribe: machines that report fewer slots than `tasks`.
+    mpi: "'mpirun --allow-run-as-root --oversubscribe'"

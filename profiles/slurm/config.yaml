@@ -1,0 +1,43 @@
+# SLURM clusters: `snakemake --profile profiles/slurm [--configfile config/paper.yaml]`.
+# Needs snakemake-executor-plugin-slurm (pinned in envs/). See docs/cluster.md.
+#
+# Partition and account come from the environment, with the names sbatch itself
+# reads, so nothing here has to be edited for a new cluster:
+#   export SBATCH_PARTITION=compute SBATCH_ACCOUNT=myproject
+# Unset, the plugin uses the cluster's default partition and guesses the account.
+__use_yte__: true
+__definitions__:
+  - import os
+
+executor: slurm
+# At most this many SLURM jobs queued or running at once.
+jobs: 50
+# Shared file systems on clusters are slow to show new files on the login node.
+latency-wait: 60
+printshellcmds: true
+show-failed-logs: true
+rerun-incomplete: true
+# One failed case must not stop the other cases from running.
+keep-going: true
+# A simulation killed at its walltime is retried (with a longer `runtime`,
+# scaled by `attempt` in the rule) and resumes from its restart files.
+retries: 2
+
+default-resources:
+  # Minutes and MB for the small rules; `simulate` sets its own from the preset.
+  runtime: 30
+  mem_mb: 2000
+  ?if os.environ.get("SBATCH_PARTITION"):
+    slurm_partition: ?repr(os.environ["SBATCH_PARTITION"])
+  ?if os.environ.get("SBATCH_ACCOUNT"):
+    slurm_account: ?repr(os.environ["SBATCH_ACCOUNT"])
+
+set-resources:
+  simulate:
+    # One CPU per MPI rank: the rule's `threads` (= ranks, for local runs) would
+    # otherwise become --cpus-per-task and ask for ranks x ranks CPUs.
+    cpus_per_task: 1
+    # Launch the ranks inside the allocation with srun; the job step sees no
+    # SLURM_* variables, so a plain mpirun would not find the allocation.
+    # Clusters whose MPI wants another plugin: --set-resources "simulate:mpi='srun --mpi=pmi2'".
+    mpi: "'srun --mpi=pmix'"
