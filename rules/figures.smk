@@ -1,0 +1,338 @@
+# The study's figures, summary tables, supporting movies and the report.
+#
+# Which cases each figure compares comes from config["figures"]; an empty list
+# renders a placeholder figure that says so (the targets of study_outputs()
+# stay the same for every config). The plotting code and the style file are
+# inputs of every figure rule, so editing them reruns figures, never simulations.
+
+
+report: "../report/workflow.rst"
+
+
+PLOTTING = "workflow/cathode_dem/plotting"
+PLOT_STYLE = [
+    f"{PLOTTING}/style.py",
+    f"{PLOTTING}/common.py",
+    "resources/plot_style.mplstyle",
+]
+FIGURES = f"{RESULTS}/figures"
+
+
+def plot_code(*modules):
+    """The style files and the named plotting modules, as inputs."""
+    return PLOT_STYLE + [f"{PLOTTING}/{m}.py" for m in modules]
+
+
+def figure_case_list(figure):
+    """Cases of a figure that exist in the case matrix (validation rejects unknown ones)."""
+    wanted = figure_cases(figure)
+    missing = [c for c in wanted if c not in CASE_BY_NAME]
+    if missing:
+        sys.stderr.write(
+            f"figures.{figure}: cases {', '.join(missing)} are not in the case matrix; "
+            "the figure leaves them out\n"
+        )
+    return [CASE_BY_NAME[c] for c in wanted if c in CASE_BY_NAME]
+
+
+def figure_files(figure, pattern):
+    return [pattern.format(case=c["case"]) for c in figure_case_list(figure)]
+
+
+def sweeps():
+    """{(base, parameter): [cases]} of the user-defined sweeps, base case first."""
+    out = {}
+    for case in CASES:
+        sweep = case.get("sweep")
+        if sweep:
+            key = (sweep["base"], sweep["parameter"])
+            out.setdefault(key, [CASE_BY_NAME[sweep["base"]]]).append(case)
+    return out
+
+
+SWEEPS = sweeps()
+
+
+def figure_outputs():
+    """All figures (PDF and PNG), summary tables, sweep trend plots and, if enabled, movies."""
+    names = [
+        "fig2_geometry",
+        "fig3_mixing",
+        "fig4_filling",
+        "fig5_cohesion",
+        "fig6_speed",
+        "fig7_coordination",
+    ]
+    names += [f"sweep_{base}_{parameter}" for base, parameter in SWEEPS]
+    outputs = [f"{FIGURES}/{n}.{ext}" for n in names for ext in ("pdf", "png")]
+    outputs += [
+        f"{RESULTS}/tables/properties.md",
+        f"{RESULTS}/tables/properties.tex",
+        f"{RESULTS}/tables/runs.md",
+    ]
+    if config["figures"]["movies"]:
+        outputs += expand(
+            f"{RESULTS}/movies/{{case}}_{{movie}}.gif",
+            case=CASE_NAMES,
+            movie=["filling", "trajectory"],
+        )
+    return outputs
+
+
+rule fig2_geometry:
+    """Fig. 2: the particles and the extruder (barrel, screws, inlets, outlet, filament)."""
+    input:
+        geometry=rules.geometry.output.geometry,
+        code=plot_code("geometry_figure"),
+    output:
+        pdf=f"{FIGURES}/fig2_geometry.pdf",
+        png=report(
+            f"{FIGURES}/fig2_geometry.png",
+            caption="../report/fig2_geometry.rst",
+            category="Figures",
+            labels={"figure": "Fig. 2", "shows": "geometry"},
+        ),
+    log:
+        f"{LOGS}/figures/fig2_geometry.log",
+    benchmark:
+        f"{BENCH}/figures/fig2_geometry.tsv"
+    resources:
+        mem_mb=2000,
+    params:
+        am_diameter=config["materials"]["AM"]["diameter"],
+        bc_diameter=config["materials"]["BC"]["diameter"],
+    script:
+        "../workflow/scripts/fig2_geometry.py"
+
+
+rule fig3_mixing:
+    """Fig. 3: mixing state (3D, by type) and partial RDFs of the feeding cases."""
+    input:
+        snapshots=figure_files("fig3_mixing", f"{RESULTS}/sim/{{case}}/snapshots.h5"),
+        structures=figure_files("fig3_mixing", f"{RESULTS}/structure/{{case}}.json"),
+        geometry=rules.geometry.output.geometry,
+        code=plot_code("fig3_mixing"),
+    output:
+        pdf=f"{FIGURES}/fig3_mixing.pdf",
+        png=report(
+            f"{FIGURES}/fig3_mixing.png",
+            caption="../report/fig3_mixing.rst",
+            category="Figures",
+            labels={"figure": "Fig. 3", "shows": "mixing"},
+        ),
+    log:
+        f"{LOGS}/figures/fig3_mixing.log",
+    benchmark:
+        f"{BENCH}/figures/fig3_mixing.tsv"
+    resources:
+        mem_mb=4000,
+    params:
+        cases=figure_case_list("fig3_mixing"),
+    script:
+        "../workflow/scripts/fig3_mixing.py"
+
+
+rule fig4_filling:
+    """Fig. 4: evolution of the extruder filling, 3D views and fill curves."""
+    input:
+        snapshots=figure_files("fig4_filling", f"{RESULTS}/sim/{{case}}/snapshots.h5"),
+        structures=figure_files("fig4_filling", f"{RESULTS}/structure/{{case}}.json"),
+        geometry=rules.geometry.output.geometry,
+        code=plot_code("fig4_filling"),
+    output:
+        pdf=f"{FIGURES}/fig4_filling.pdf",
+        png=report(
+            f"{FIGURES}/fig4_filling.png",
+            caption="../report/fig4_filling.rst",
+            category="Figures",
+            labels={"figure": "Fig. 4", "shows": "filling"},
+        ),
+    log:
+        f"{LOGS}/figures/fig4_filling.log",
+    benchmark:
+        f"{BENCH}/figures/fig4_filling.tsv"
+    resources:
+        mem_mb=4000,
+    params:
+        cases=figure_case_list("fig4_filling"),
+        all_names=CASE_NAMES,
+    script:
+        "../workflow/scripts/fig4_filling.py"
+
+
+rule fig5_cohesion:
+    """Fig. 5: filament microstructures and electrode properties, cohesion comparison."""
+    input:
+        sections=figure_files("fig5_cohesion", f"{RESULTS}/section/{{case}}.h5"),
+        properties=figure_files("fig5_cohesion", f"{RESULTS}/properties/{{case}}.json"),
+        code=plot_code("microstructure"),
+    output:
+        pdf=f"{FIGURES}/fig5_cohesion.pdf",
+        png=report(
+            f"{FIGURES}/fig5_cohesion.png",
+            caption="../report/fig5_cohesion.rst",
+            category="Figures",
+            labels={"figure": "Fig. 5", "shows": "microstructure, cohesion"},
+        ),
+    log:
+        f"{LOGS}/figures/fig5_cohesion.log",
+    benchmark:
+        f"{BENCH}/figures/fig5_cohesion.tsv"
+    resources:
+        mem_mb=2000,
+    params:
+        cases=figure_case_list("fig5_cohesion"),
+        all_names=CASE_NAMES,
+        title="Fig. 5: cohesion",
+    script:
+        "../workflow/scripts/fig_microstructure.py"
+
+
+use rule fig5_cohesion as fig6_speed with:
+    input:
+        sections=figure_files("fig6_speed", f"{RESULTS}/section/{{case}}.h5"),
+        properties=figure_files("fig6_speed", f"{RESULTS}/properties/{{case}}.json"),
+        code=plot_code("microstructure"),
+    output:
+        pdf=f"{FIGURES}/fig6_speed.pdf",
+        png=report(
+            f"{FIGURES}/fig6_speed.png",
+            caption="../report/fig6_speed.rst",
+            category="Figures",
+            labels={"figure": "Fig. 6", "shows": "microstructure, screw speed"},
+        ),
+    log:
+        f"{LOGS}/figures/fig6_speed.log",
+    benchmark:
+        f"{BENCH}/figures/fig6_speed.tsv"
+    params:
+        cases=figure_case_list("fig6_speed"),
+        all_names=CASE_NAMES,
+        title="Fig. 6: screw speed",
+
+
+rule fig7_coordination:
+    """Fig. 7: BC-BC coordination number distributions."""
+    input:
+        properties=figure_files(
+            "fig7_coordination", f"{RESULTS}/properties/{{case}}.json"
+        ),
+        code=plot_code("fig7_coordination"),
+    output:
+        pdf=f"{FIGURES}/fig7_coordination.pdf",
+        png=report(
+            f"{FIGURES}/fig7_coordination.png",
+            caption="../report/fig7_coordination.rst",
+            category="Figures",
+            labels={"figure": "Fig. 7", "shows": "BC-BC coordination"},
+        ),
+    log:
+        f"{LOGS}/figures/fig7_coordination.log",
+    params:
+        cases=figure_case_list("fig7_coordination"),
+        all_names=CASE_NAMES,
+    script:
+        "../workflow/scripts/fig7_coordination.py"
+
+
+rule sweep_trend:
+    """Trend of every electrode property against the parameter of a user-defined sweep."""
+    input:
+        properties=lambda wc: [
+            f"{RESULTS}/properties/{c['case']}.json"
+            for c in SWEEPS[(wc.base, wc.parameter)]
+        ],
+        code=plot_code("sweep"),
+    output:
+        pdf=f"{FIGURES}/sweep_{{base}}_{{parameter}}.pdf",
+        png=report(
+            f"{FIGURES}/sweep_{{base}}_{{parameter}}.png",
+            caption="../report/sweep.rst",
+            category="Sweeps",
+            labels={"base case": "{base}", "parameter": "{parameter}"},
+        ),
+    log:
+        f"{LOGS}/figures/sweep_{{base}}_{{parameter}}.log",
+    wildcard_constraints:
+        base="|".join(sorted({b for b, _ in SWEEPS})) or "(?!x)x",
+        parameter="|".join(sorted({p for _, p in SWEEPS})) or "(?!x)x",
+    params:
+        cases=lambda wc: SWEEPS[(wc.base, wc.parameter)],
+    script:
+        "../workflow/scripts/fig_sweep.py"
+
+
+rule properties_summary:
+    """All electrode properties of all cases as Markdown, LaTeX and HTML tables."""
+    input:
+        table=rules.properties_table.output.table,
+        code=plot_code("tables"),
+    output:
+        markdown=f"{RESULTS}/tables/properties.md",
+        latex=f"{RESULTS}/tables/properties.tex",
+        html=report(
+            f"{RESULTS}/tables/properties.html",
+            caption="../report/properties_table.rst",
+            category="Tables",
+            labels={"table": "electrode properties"},
+        ),
+    log:
+        f"{LOGS}/figures/properties_summary.log",
+    params:
+        cases=CASES,
+    script:
+        "../workflow/scripts/summary_table.py"
+
+
+rule run_summary:
+    """Run metadata of every case: preset, stop reason, particle counts, reductions."""
+    input:
+        runs=expand(f"{RESULTS}/sim/{{case}}/run.json", case=CASE_NAMES),
+        code=plot_code("tables"),
+    output:
+        tsv=f"{RESULTS}/tables/runs.tsv",
+        markdown=f"{RESULTS}/tables/runs.md",
+        html=report(
+            f"{RESULTS}/tables/runs.html",
+            caption="../report/run_summary.rst",
+            category="Run metadata",
+            labels={"table": "runs and reductions"},
+        ),
+    log:
+        f"{LOGS}/figures/run_summary.log",
+    params:
+        cases=CASES,
+        study=config["study"],
+    script:
+        "../workflow/scripts/summary_table.py"
+
+
+rule movies:
+    """Supporting movies of one case: extruder filling, and one AM and one BC particle path."""
+    input:
+        snapshots=rules.simulate.output.snapshots,
+        geometry=rules.geometry.output.geometry,
+        code=plot_code("movies"),
+    output:
+        filling=report(
+            f"{RESULTS}/movies/{{case}}_filling.gif",
+            caption="../report/movie_filling.rst",
+            category="Movies",
+            labels={"case": "{case}", "movie": "filling"},
+        ),
+        trajectory=report(
+            f"{RESULTS}/movies/{{case}}_trajectory.gif",
+            caption="../report/movie_trajectory.rst",
+            category="Movies",
+            labels={"case": "{case}", "movie": "particle paths"},
+        ),
+    log:
+        f"{LOGS}/movies/{{case}}.log",
+    benchmark:
+        f"{BENCH}/movies/{{case}}.tsv"
+    resources:
+        mem_mb=4000,
+    params:
+        case=lambda wc: CASE_BY_NAME[wc.case],
+    script:
+        "../workflow/scripts/movies.py"

@@ -1,0 +1,89 @@
+"""Fig. 3: mixing state of the feeding cases (3D, coloured by type) and their partial RDFs."""
+
+from __future__ import annotations
+
+import os
+import string
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from cathode_dem.io import read_json
+from cathode_dem.plotting import common
+from cathode_dem.plotting.style import DOUBLE_COLUMN, save_figure, use_style
+from cathode_dem.snapshots import read_snapshot
+
+PathLike = str | os.PathLike[str]
+LETTERS = string.ascii_lowercase
+
+
+def render_mixing_figure(
+    cases: Sequence[dict],
+    snapshots: Sequence[PathLike],
+    structures: Sequence[PathLike],
+    geometry_json: PathLike,
+    pdf: PathLike,
+    png: PathLike,
+) -> None:
+    """One column per case: the extruder contents above, their partial RDFs below."""
+    if not cases:
+        common.placeholder_figure(
+            pdf, png, "Fig. 3: mixing", "No cases configured (figures.fig3_mixing is empty)."
+        )
+        return
+    use_style()
+    scene = common.load_scene(geometry_json)
+    view = common.extruder_view(scene)
+    n = len(cases)
+    fig, axes = plt.subplots(
+        2,
+        n,
+        figsize=(DOUBLE_COLUMN, 4.6),
+        height_ratios=[1.7, 1.0],
+        squeeze=False,
+        layout="constrained",
+    )
+    rdf_axes = axes[1]
+    rdfs, images, snap_times = [], [], []
+    for snap_path, structure_path in zip(snapshots, structures, strict=True):
+        rdf = read_json(structure_path)["rdf"]
+        index = common.nearest_index(common.snapshot_times(snap_path), rdf["time"])
+        snap = read_snapshot(snap_path, index)
+        images.append(
+            common.render_particles(
+                snap["x"], snap["type"], snap["radius"], view, scene, snap.get("screw_angles")
+            )
+        )
+        rdfs.append(rdf)
+        snap_times.append(float(snap["time"]))
+    images = common.crop_together(images)
+    for k, (case, rdf) in enumerate(zip(cases, rdfs, strict=True)):
+        common.image_panel(axes[0, k], images[k], common.case_label(case, width=34), LETTERS[k])
+        axes[0, k].text(
+            0.5,
+            -0.01,
+            f"t = {snap_times[k] * 1e3:.3g} ms",
+            transform=axes[0, k].transAxes,
+            ha="center",
+            va="top",
+            fontsize=7,
+        )
+        ax = rdf_axes[k]
+        r = np.asarray(rdf["r"], dtype=float) * 1e6
+        for pair, style in common.PAIR_STYLES.items():
+            if pair in rdf:
+                ax.plot(r, np.asarray(rdf[pair], dtype=float), label=pair, **style)
+        ax.axhline(1.0, color="0.6", linewidth=0.5, zorder=0)
+        ax.set_xlabel("r (µm)")
+        ax.set_xlim(0, r.max() if r.size else 1)
+        if k == 0:
+            ax.set_ylabel("g(r) (–)")
+            ax.legend(loc="upper right", handlelength=2.2)
+        common.panel_letter(ax, LETTERS[n + k])
+    ymax = max(ax.get_ylim()[1] for ax in rdf_axes)
+    for ax in rdf_axes:
+        ax.set_ylim(0, ymax)
+    fig.legend(handles=common.type_legend_handles(), loc="outside upper center", ncols=2)
+    save_figure(fig, Path(pdf), Path(png))

@@ -1,0 +1,67 @@
+"""Fig. 7: distribution of the BC-BC coordination number (AM removed) for the compared cases."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from cathode_dem.io import read_json
+from cathode_dem.plotting import common
+from cathode_dem.plotting.style import SINGLE_COLUMN, save_figure, use_style
+
+PathLike = str | os.PathLike[str]
+
+
+def coordination_distribution(properties: dict) -> tuple[np.ndarray, np.ndarray]:
+    """``(coordination numbers, fraction of BC particles)`` from a property file."""
+    dist = properties.get("bc_coordination_distribution") or {}
+    counts = np.asarray(dist.get("count", []), dtype=float)
+    numbers = np.asarray(dist.get("coordination_number", np.arange(counts.size)), dtype=float)
+    numbers = numbers[: counts.size]
+    total = counts.sum()
+    return numbers, (counts / total if total > 0 else counts)
+
+
+def render_coordination_figure(
+    cases: Sequence[dict],
+    properties: Sequence[PathLike],
+    pdf: PathLike,
+    png: PathLike,
+    all_names: Sequence[str] = (),
+) -> None:
+    """Grouped bars of the BC-BC coordination-number distribution, dashed lines at the means."""
+    if not cases:
+        common.placeholder_figure(
+            pdf,
+            png,
+            "Fig. 7: BC-BC coordination",
+            "No cases configured (figures.fig7_coordination is empty).",
+        )
+        return
+    use_style()
+    names = list(all_names) or [c["case"] for c in cases]
+    fig, ax = plt.subplots(figsize=(SINGLE_COLUMN, 2.4 + 0.3 * len(cases)), layout="constrained")
+    n = len(cases)
+    width = 0.8 / n
+    for k, (case, path) in enumerate(zip(cases, properties, strict=True)):
+        props = read_json(path)
+        numbers, fraction = coordination_distribution(props)
+        colour = common.case_colour(case["case"], names)
+        mean = props.get("bc_coordination_number")
+        label = common.case_label(case, width=40)
+        if mean is not None:
+            label += f"\n(mean {float(mean):.2f})"
+            ax.axvline(float(mean), color=colour, linestyle="--", linewidth=0.9)
+        ax.bar(
+            numbers + (k - (n - 1) / 2) * width, fraction, width=width, color=colour, label=label
+        )
+    ax.set_xlabel("BC-BC coordination number (–)")
+    ax.set_ylabel("Fraction of BC particles (–)")
+    ax.xaxis.get_major_locator().set_params(integer=True)
+    ax.set_ylim(bottom=0)
+    fig.legend(loc="outside upper center", ncols=1)
+    save_figure(fig, Path(pdf), Path(png))

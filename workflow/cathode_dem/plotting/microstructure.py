@@ -1,0 +1,90 @@
+"""Figs. 5 and 6: filament microstructures of two or more cases beside their electrode properties.
+
+Each 3D view shows the section cut open along its axis (the particles behind the
+plane through the axis that faces the camera), so the inside of the filament is
+visible. The bars give porosity, electrical conductivity, effective diffusivity
+and tortuosity factor, each labelled relative to the first case.
+"""
+
+from __future__ import annotations
+
+import os
+import string
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from cathode_dem.io import read_json
+from cathode_dem.plotting import common
+from cathode_dem.plotting.style import DOUBLE_COLUMN, save_figure, use_style
+from cathode_dem.section import local_coordinates, read_section_h5
+
+PathLike = str | os.PathLike[str]
+
+
+def cut_open(section: dict, cylinder: dict) -> np.ndarray:
+    """Mask of the particles on the far side of the axial plane that faces ``section_view``."""
+    local = local_coordinates(section["x"], cylinder)
+    return local[:, 1] <= 0.0
+
+
+def render_microstructure_figure(
+    cases: Sequence[dict],
+    sections: Sequence[PathLike],
+    properties: Sequence[PathLike],
+    pdf: PathLike,
+    png: PathLike,
+    all_names: Sequence[str] = (),
+    title: str = "filament microstructure",
+) -> None:
+    """3D views of the sections (one row per case) and a 2 x 2 block of property bars."""
+    if not cases:
+        common.placeholder_figure(pdf, png, title, "No cases configured for this figure.")
+        return
+    use_style()
+    names = list(all_names) or [c["case"] for c in cases]
+    n = len(cases)
+    secs = [read_section_h5(p) for p in sections]
+    props = [read_json(p) for p in properties]
+    view = common.section_view(secs[0]["cylinder"])
+    renders = []
+    for sec in secs:
+        keep = cut_open(sec, sec["cylinder"])
+        renders.append(
+            common.render_particles(
+                sec["x"][keep], sec["types"][keep], sec["radius"][keep], view, size=(1400, 700)
+            )
+        )
+    renders = common.crop_together(renders)
+    height = max(2.8, 0.35 + 1.05 * n)
+    fig = plt.figure(figsize=(DOUBLE_COLUMN, height), layout="constrained")
+    outer = fig.add_gridspec(1, 2, width_ratios=[1.15, 1.0])
+    left = outer[0].subgridspec(n, 1)
+    right = outer[1].subgridspec(2, 2)
+    letters = iter(string.ascii_lowercase)
+    for k, (case, sec) in enumerate(zip(cases, secs, strict=True)):
+        ax = fig.add_subplot(left[k])
+        n_am = int(np.sum(sec["types"] == common.TYPE_IDS["AM"]))
+        n_bc = int(np.sum(sec["types"] == common.TYPE_IDS["BC"]))
+        common.image_panel(ax, renders[k], common.case_label(case, width=55), next(letters))
+        ax.text(
+            0.5,
+            -0.02,
+            f"{n_am} AM, {n_bc} BC particles in the section",
+            transform=ax.transAxes,
+            ha="center",
+            va="top",
+            fontsize=7,
+        )
+    colours = [common.case_colour(c["case"], names) for c in cases]
+    labels = [c["case"] for c in cases]
+    for k, key in enumerate(common.FILAMENT_PROPERTIES):
+        ax = fig.add_subplot(right[k // 2, k % 2])
+        label, log = common.PROPERTY_LABELS[key]
+        values = [common.number(p.get(key)) for p in props]
+        common.bar_panel(ax, labels, values, colours, label, log=log)
+        common.panel_letter(ax, next(letters))
+    fig.legend(handles=common.type_legend_handles(), loc="outside upper left", ncols=2)
+    save_figure(fig, Path(pdf), Path(png))

@@ -1,0 +1,20 @@
+"""Rule fig2_geometry: the particles and the extruder (Fig. 2)."""
+
+from pathlib import Path
+
+from cathode_dem import stage
+
+
+def main(smk):
+    from cathode_dem.plotting.geometry_figure import render_geometry_figure
+
+    render_geometry_figure(
+        Path(smk.input.geometry).parent,
+        Path(smk.output.pdf),
+        Path(smk.output.png),
+        am_diameter=smk.params.am_diameter,
+        bc_diameter=smk.params.bc_diameter,
+    )
+
+
+stage.run(snakemake, main)  # noqa: F821
