@@ -1,9 +1,14 @@
-# SLURM clusters: `snakemake --profile profiles/slurm [--configfile config/paper.yaml]`.
-# Needs snakemake-executor-plugin-slurm (pinned in envs/). See docs/cluster.md.
+# SLURM clusters, with snakemake-executor-plugin-slurm (pinned in envs/):
+#   snakemake --workflow-profile profiles/slurm [--configfile config/paper.yaml]
+# Pass it as --workflow-profile, not --profile: Snakemake applies
+# profiles/default as the workflow profile of every run unless told otherwise,
+# and its keys would override these. See docs/cluster.md.
 #
-# Partition and account come from the environment, with the names sbatch itself
-# reads, so nothing here has to be edited for a new cluster:
+# What differs between clusters comes from the environment, so nothing here has
+# to be edited for a new cluster. Partition and account use the names sbatch
+# itself reads:
 #   export SBATCH_PARTITION=compute SBATCH_ACCOUNT=myproject
+#   export CATHODE_DEM_MPI_LAUNCHER="srun --mpi=pmi2"   # default: srun --mpi=pmix
 # Unset, the plugin uses the cluster's default partition and guesses the account.
 __use_yte__: true
 __definitions__:
@@ -39,5 +44,5 @@ set-resources:
     cpus_per_task: 1
     # Launch the ranks inside the allocation with srun; the job step sees no
     # SLURM_* variables, so a plain mpirun would not find the allocation.
-    # Clusters whose MPI wants another plugin: --set-resources "simulate:mpi='srun --mpi=pmi2'".
-    mpi: "'srun --mpi=pmix'"
+    # `srun --mpi=list` shows what a cluster offers.
+    mpi: ?repr(os.environ.get("CATHODE_DEM_MPI_LAUNCHER") or "srun --mpi=pmix")
