@@ -69,6 +69,39 @@ def _params(params: dict) -> dict:
     return {**DEFAULT_PARAMS, **params}
 
 
+def richardson_extrapolate(
+    resolutions: Sequence[float], values: Sequence[float], assumed_order: float = 1.0
+) -> dict:
+    """Extrapolate ``f(h) = f_0 + C h^p`` to ``h = 1/resolution -> 0`` from 2 or 3 values.
+
+    With three resolutions ``p`` is the root in 0.05..8 of the three-point
+    equation; with two, or when the three are not monotonically convergent,
+    ``p = assumed_order`` on the two finest. Returns ``value`` (f_0), ``order``,
+    ``order_source`` and ``relative_error[i] = |f_i - f_0| / |f_0|`` (input order).
+    """
+    if len(resolutions) not in (2, 3) or len(values) != len(resolutions):
+        raise ValueError(f"need 2 or 3 resolutions with one value each, got {resolutions}")
+    order_idx = np.argsort(resolutions)
+    h = 1.0 / np.asarray(resolutions, dtype=float)[order_idx]  # coarse to fine
+    f = np.asarray(values, dtype=float)[order_idx]
+    order, source = float(assumed_order), "assumed"
+    if len(f) == 3 and (f[0] - f[1]) * (f[1] - f[2]) > 0:
+
+        def mismatch(p: float) -> float:
+            return (f[0] - f[1]) * (h[1] ** p - h[2] ** p) - (f[1] - f[2]) * (h[0] ** p - h[1] ** p)
+
+        if mismatch(0.05) * mismatch(8.0) < 0:
+            order = float(brentq(mismatch, 0.05, 8.0, xtol=1e-12))
+            source = "estimated from three resolutions"
+    f0 = f[-1] - (f[-2] - f[-1]) * h[-1] ** order / (h[-2] ** order - h[-1] ** order)
+    return {
+        "value": float(f0),
+        "order": order,
+        "order_source": source,
+        "relative_error": [float(abs(v - f0) / abs(f0)) for v in values],
+    }
+
+
 def resolution_study(
     particles: dict,
     cylinder: dict,
@@ -79,15 +112,10 @@ def resolution_study(
 ) -> dict:
     """Tortuosity factor at 2-3 resolutions (voxels per BC diameter), Richardson-extrapolated.
 
-    Model ``tau(h) = tau_0 + C h^p``. With three resolutions ``p`` is estimated
-    (root in 0.05..8 of the three-point equation); with two, or if the three are
-    not monotonically convergent, ``p = assumed_order`` (1: the staircase
-    boundaries of voxelised spheres give first-order errors) on the two finest.
-    ``relative_error[i] = |tau_i - tau_0| / tau_0``.
+    ``assumed_order`` (used with two resolutions) is 1: the staircase boundaries
+    of voxelised spheres and the pore throats they narrow give first-order errors.
     """
     res = sorted(float(r) for r in resolutions)
-    if len(res) not in (2, 3):
-        raise ValueError(f"resolution study needs 2 or 3 resolutions, got {resolutions}")
     taus, diffusivities = [], []
     for n in res:
         grid = voxels.voxelize(particles, cylinder, n, bc_diameter)
@@ -107,25 +135,12 @@ def resolution_study(
     if any(t is None for t in taus):
         out["note"] = "no percolating pore path at some resolution: no extrapolation"
         return out
-    h = np.array([1.0 / n for n in res[::-1]])  # coarse to fine
-    t = np.array(taus[::-1])
-    order, source = assumed_order, "assumed"
-    if len(res) == 3 and (t[0] - t[1]) * (t[1] - t[2]) > 0:
-
-        def mismatch(p: float) -> float:
-            return (t[0] - t[1]) * (h[1] ** p - h[2] ** p) - (t[1] - t[2]) * (h[0] ** p - h[1] ** p)
-
-        if mismatch(0.05) * mismatch(8.0) < 0:
-            order, source = (
-                brentq(mismatch, 0.05, 8.0, xtol=1e-10),
-                "estimated from three resolutions",
-            )
-    tau0 = t[-1] - (t[-2] - t[-1]) * h[-1] ** order / (h[-2] ** order - h[-1] ** order)
+    fit = richardson_extrapolate(res, taus, assumed_order)
     out.update(
-        tortuosity_factor_extrapolated=float(tau0),
-        order=float(order),
-        order_source=source,
-        relative_error=[float(abs(tau - tau0) / tau0) for tau in taus],
+        tortuosity_factor_extrapolated=fit["value"],
+        order=fit["order"],
+        order_source=fit["order_source"],
+        relative_error=fit["relative_error"],
     )
     return out
 

@@ -122,23 +122,28 @@ def partial_rdfs(
     types: np.ndarray,
     r_edges: np.ndarray,
     reference: np.ndarray,
+    reference_centres: int | None = None,
 ) -> dict:
     """Partial radial distribution functions AM-AM, AM-BC, BC-BC in a finite domain.
 
     Edge correction without the domain's shape: ``reference`` is a large set of
-    points uniform in the domain the particles occupy; its pair-distance
-    histogram, normalised by ``M (M - 1)``, is the pair-distance distribution of
-    the domain itself. ``g_ab(r) = [C_ab(r) / (N_a N_b)] / [C_ref(r) / (M (M - 1))]``
-    with ``C`` ordered pair counts (``N_b -> N_a - 1`` for a = b). A uniform point
-    set in the same domain gives g = 1. ``g_stderr`` is the Poisson estimate
-    ``g sqrt(1/C_ab + 1/C_ref)``.
+    ``M`` points uniform in the domain the particles occupy; its pair-distance
+    histogram is the pair-distance distribution of the domain itself.
+    ``g_ab(r) = [C_ab(r) / (N_a N_b)] / [C_ref(r) / (K (M - 1))]`` with ``C``
+    ordered pair counts (``N_b -> N_a - 1`` for a = b) and ``C_ref`` the pairs
+    around the first ``K = reference_centres`` reference points (default all; a
+    smaller K is cheaper, the cost grows as K M). A uniform point set in the same
+    domain gives g = 1. ``g_stderr`` is the Poisson estimate
+    ``g sqrt(1/C_ab + 1/C_ref)``: right at small r, too small where pairs share
+    points (r comparable with the domain).
     """
     x = np.asarray(x, dtype=float)
     types = np.asarray(types)
     r_edges = np.asarray(r_edges, dtype=float)
     m = len(reference)
-    ref_tree = cKDTree(reference)
-    ref = _ordered_pair_counts(ref_tree, ref_tree, r_edges) / (m * (m - 1.0))
+    k = m if reference_centres is None else min(int(reference_centres), m)
+    ref_pairs = _ordered_pair_counts(cKDTree(reference[:k]), cKDTree(reference), r_edges)
+    ref = ref_pairs / (k * (m - 1.0))
     trees = {t: cKDTree(x[types == t]) for t in TYPE_NAMES}
     sizes = {t: int((types == t).sum()) for t in TYPE_NAMES}
     g, err = {}, {}
@@ -148,7 +153,7 @@ def partial_rdfs(
         counts = _ordered_pair_counts(trees[ta], trees[tb], r_edges)
         with np.errstate(divide="ignore", invalid="ignore"):
             g_ab = np.where(ref > 0, counts / n_pairs / ref, np.nan)
-            e_ab = g_ab * np.sqrt(1.0 / counts + 1.0 / (ref * m * (m - 1.0)))
+            e_ab = g_ab * np.sqrt(1.0 / counts + 1.0 / ref_pairs)
         g[name] = g_ab
         err[name] = np.where(counts > 0, e_ab, np.nan)
     return {"r": 0.5 * (r_edges[1:] + r_edges[:-1]), "r_edges": r_edges, "g": g, "g_stderr": err}

@@ -1,0 +1,119 @@
+"""Coordination numbers, edge-corrected partial RDFs and the Lacey mixing index."""
+
+import numpy as np
+import pytest
+
+from cathode_dem import structure
+
+CYL = {"origin": [0.0, 0.0, 0.0], "axis": [0.0, 0.0, 1.0], "radius": 30e-6, "length": 100e-6}
+
+
+def _section(x, types, radius, axial_range=(0.0, 100e-6)):
+    types = np.asarray(types)
+    return {
+        "x": np.asarray(x, dtype=float),
+        "types": types,
+        "radius": np.asarray(radius, dtype=float),
+        "axial_range": axial_range,
+    }
+
+
+def test_contact_tolerance():
+    x = np.array([[0, 0, 0], [5.05e-6, 0, 0]])
+    r = np.array([2.5e-6, 2.5e-6])
+    assert len(structure.contact_pairs(x, r, 0.02)[0]) == 1
+    assert len(structure.contact_pairs(x, r, 0.0)[0]) == 0
+
+
+def test_cubic_lattice_of_bc_has_six_contacts_inside():
+    d = 5e-6
+    g = np.arange(-5, 6) * d
+    x = np.stack(np.meshgrid(g, g, np.arange(1, 20) * d, indexing="ij"), -1).reshape(-1, 3)
+    x = x[np.hypot(x[:, 0], x[:, 1]) < 28e-6]
+    out = structure.coordination_numbers(
+        _section(x, np.full(len(x), 2), np.full(len(x), d / 2)), CYL
+    )
+    assert out["bc_coordination_number"] == pytest.approx(6.0)
+    counts = out["bc_coordination_distribution"]["count"]
+    assert counts[6] == sum(counts) == out["n_counted"]["BC"] > 0
+    assert out["coordination_numbers"]["AM-AM"] is None  # no AM at all
+    assert out["boundary_distance"] == pytest.approx(d)
+
+
+def test_all_pair_numbers_match_brute_force():
+    rng = np.random.default_rng(0)
+    n = 700
+    rho = 30e-6 * np.sqrt(rng.random(n))
+    phi = 2 * np.pi * rng.random(n)
+    x = np.column_stack([rho * np.cos(phi), rho * np.sin(phi), 100e-6 * rng.random(n)])
+    types = rng.choice([1, 2], n, p=[0.2, 0.8])
+    radius = np.where(types == 1, 5e-6, 2.5e-6)
+    out = structure.coordination_numbers(_section(x, types, radius), CYL, contact_tolerance=0.02)
+    dist = np.linalg.norm(x[:, None] - x[None], axis=-1)
+    touch = (dist <= (radius[:, None] + radius[None]) * 1.02) & ~np.eye(n, dtype=bool)
+    rho_ok = 30e-6 - rho > 10e-6
+    inner = rho_ok & (x[:, 2] > 10e-6) & (x[:, 2] < 90e-6)
+    for a, name_a in ((1, "AM"), (2, "BC")):
+        for b, name_b in ((1, "AM"), (2, "BC")):
+            sel = inner & (types == a)
+            expected = touch[sel][:, types == b].sum(axis=1).mean()
+            assert out["coordination_numbers"][f"{name_a}-{name_b}"] == pytest.approx(expected)
+    bc = touch[inner & (types == 2)][:, types == 2].sum(axis=1)
+    assert out["bc_coordination_distribution"]["count"] == np.bincount(bc).tolist()
+
+
+def _in_cylinder(p):
+    return (np.hypot(p[:, 0], p[:, 1]) <= 30e-6) & (p[:, 2] >= 0) & (p[:, 2] <= 100e-6)
+
+
+def _in_l_shape(p):
+    inside_box = np.all((p >= 0) & (p <= 60e-6), axis=1)
+    return inside_box & ~((p[:, 0] > 30e-6) & (p[:, 1] > 30e-6))
+
+
+@pytest.mark.parametrize(
+    ("inside", "upper"),
+    [(_in_cylinder, [30e-6, 30e-6, 100e-6]), (_in_l_shape, [60e-6, 60e-6, 60e-6])],
+)
+def test_uniform_points_give_unit_rdf(inside, upper):
+    lower = [-30e-6, -30e-6, 0.0] if inside is _in_cylinder else [0.0, 0.0, 0.0]
+    x = structure.uniform_points(inside, lower, upper, 3000, seed=1)
+    assert inside(x).all()
+    types = np.where(np.arange(3000) < 1000, 1, 2)
+    ref = structure.uniform_points(inside, lower, upper, 30000, seed=2)
+    edges = np.linspace(2e-6, 40e-6, 20)
+    out = structure.partial_rdfs(x, types, edges, ref, reference_centres=3000)
+    small_r = out["r"] < 10e-6  # where pair counts are nearly independent
+    for name in ("AM-AM", "AM-BC", "BC-BC"):
+        g, err = out["g"][name], out["g_stderr"][name]
+        assert np.all(np.abs(g[small_r] - 1) < 4 * err[small_r]), name
+        assert np.all(np.abs(g - 1) < 0.1), name
+        assert np.mean(g) == pytest.approx(1.0, abs=0.03), name
+
+
+def test_lattice_rdf_has_hole_and_peak():
+    d = 5e-6
+    g = np.arange(8) * d
+    x = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    ref = structure.uniform_points(lambda p: np.ones(len(p), bool), [0] * 3, [35e-6] * 3, 20000, 3)
+    out = structure.partial_rdfs(x, np.full(len(x), 2), np.array([1e-6, 4e-6, 4.8e-6, 5.2e-6]), ref)
+    rdf = out["g"]["BC-BC"]
+    assert rdf[0] == 0 and rdf[1] == 0 and rdf[2] > 3
+    assert np.isnan(out["g"]["AM-AM"]).all()  # no AM particles
+
+
+def test_uniform_points_needs_a_domain():
+    with pytest.raises(ValueError):
+        structure.uniform_points(lambda p: np.zeros(len(p), bool), [0] * 3, [1] * 3, 10, 0)
+
+
+def test_lacey_segregated_and_random():
+    rng = np.random.default_rng(4)
+    x = rng.random((20000, 3))
+    segregated = np.where(x[:, 0] < 0.5, 1, 2)
+    out = structure.lacey_index(x, segregated, cell_size=0.1)
+    assert out["lacey_index"] == pytest.approx(0.0, abs=1e-12)
+    random = rng.choice([1, 2], len(x), p=[0.3, 0.7])
+    out = structure.lacey_index(x, random, cell_size=0.1)
+    assert out["lacey_index"] == pytest.approx(1.0, abs=0.05)
+    assert out["am_fraction"] == pytest.approx(0.3, abs=0.02)
