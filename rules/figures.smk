@@ -9,74 +9,16 @@
 report: "../report/workflow.rst"
 
 
-PLOTTING = "workflow/cathode_dem/plotting"
-PLOT_STYLE = [
-    f"{PLOTTING}/style.py",
-    f"{PLOTTING}/common.py",
-    "resources/plot_style.mplstyle",
-]
+from cathode_dem.plotting import targets as figure_targets
+from cathode_dem.plotting.targets import plot_code
+
 FIGURES = f"{RESULTS}/figures"
-
-
-def plot_code(*modules):
-    """The style files and the named plotting modules, as inputs."""
-    return PLOT_STYLE + [f"{PLOTTING}/{m}.py" for m in modules]
-
-
-def figure_case_list(figure):
-    """Cases of a figure that exist in the case matrix (validation rejects unknown ones)."""
-    wanted = figure_cases(figure)
-    missing = [c for c in wanted if c not in CASE_BY_NAME]
-    if missing:
-        sys.stderr.write(
-            f"figures.{figure}: cases {', '.join(missing)} are not in the case matrix; "
-            "the figure leaves them out\n"
-        )
-    return [CASE_BY_NAME[c] for c in wanted if c in CASE_BY_NAME]
-
-
-def figure_files(figure, pattern):
-    return [pattern.format(case=c["case"]) for c in figure_case_list(figure)]
-
-
-def sweeps():
-    """{(base, parameter): [cases]} of the user-defined sweeps, base case first."""
-    out = {}
-    for case in CASES:
-        sweep = case.get("sweep")
-        if sweep:
-            key = (sweep["base"], sweep["parameter"])
-            out.setdefault(key, [CASE_BY_NAME[sweep["base"]]]).append(case)
-    return out
-
-
-SWEEPS = sweeps()
-
-
-def figure_outputs():
-    """All figures (PDF and PNG), summary tables, sweep trend plots and, if enabled, movies."""
-    names = [
-        "fig2_geometry",
-        "fig3_mixing",
-        "fig4_filling",
-        "fig5_cohesion",
-        "fig6_speed",
-        "fig7_coordination",
-    ]
-    names += [f"sweep_{base}_{parameter}" for base, parameter in SWEEPS]
-    outputs = [f"{FIGURES}/{n}.{ext}" for n in names for ext in ("pdf", "png")]
-    outputs += [
-        f"{RESULTS}/tables/properties.md",
-        f"{RESULTS}/tables/properties.tex",
-        f"{RESULTS}/tables/runs.md",
-    ]
-    if config["figures"]["movies"]:
-        outputs += expand(
-            f"{RESULTS}/movies/{{case}}_{{movie}}.gif",
-            case=CASE_NAMES,
-            movie=["filling", "trajectory"],
-        )
-    return outputs
+FIG_CASES = figure_targets.figure_case_lists(config["figures"], CASE_BY_NAME)
+SWEEPS = figure_targets.sweep_groups(CASES)
+# Every figure, movie and table target (for study_outputs()).
+figure_outputs = lambda: figure_targets.figure_targets(
+    RESULTS, CASE_NAMES, SWEEPS, config["figures"]["movies"]
+)
 
 
 rule fig2_geometry:
@@ -108,8 +50,12 @@ rule fig2_geometry:
 rule fig3_mixing:
     """Fig. 3: mixing state (3D, by type) and partial RDFs of the feeding cases."""
     input:
-        snapshots=figure_files("fig3_mixing", f"{RESULTS}/sim/{{case}}/snapshots.h5"),
-        structures=figure_files("fig3_mixing", f"{RESULTS}/structure/{{case}}.json"),
+        snapshots=[
+            f"{RESULTS}/sim/{c['case']}/snapshots.h5" for c in FIG_CASES["fig3_mixing"]
+        ],
+        structures=[
+            f"{RESULTS}/structure/{c['case']}.json" for c in FIG_CASES["fig3_mixing"]
+        ],
         geometry=rules.geometry.output.geometry,
         code=plot_code("fig3_mixing"),
     output:
@@ -127,7 +73,7 @@ rule fig3_mixing:
     resources:
         mem_mb=4000,
     params:
-        cases=figure_case_list("fig3_mixing"),
+        cases=FIG_CASES["fig3_mixing"],
     script:
         "../workflow/scripts/fig3_mixing.py"
 
@@ -135,8 +81,13 @@ rule fig3_mixing:
 rule fig4_filling:
     """Fig. 4: evolution of the extruder filling, 3D views and fill curves."""
     input:
-        snapshots=figure_files("fig4_filling", f"{RESULTS}/sim/{{case}}/snapshots.h5"),
-        structures=figure_files("fig4_filling", f"{RESULTS}/structure/{{case}}.json"),
+        snapshots=[
+            f"{RESULTS}/sim/{c['case']}/snapshots.h5"
+            for c in FIG_CASES["fig4_filling"]
+        ],
+        structures=[
+            f"{RESULTS}/structure/{c['case']}.json" for c in FIG_CASES["fig4_filling"]
+        ],
         geometry=rules.geometry.output.geometry,
         code=plot_code("fig4_filling"),
     output:
@@ -154,7 +105,7 @@ rule fig4_filling:
     resources:
         mem_mb=4000,
     params:
-        cases=figure_case_list("fig4_filling"),
+        cases=FIG_CASES["fig4_filling"],
         all_names=CASE_NAMES,
     script:
         "../workflow/scripts/fig4_filling.py"
@@ -163,8 +114,13 @@ rule fig4_filling:
 rule fig5_cohesion:
     """Fig. 5: filament microstructures and electrode properties, cohesion comparison."""
     input:
-        sections=figure_files("fig5_cohesion", f"{RESULTS}/section/{{case}}.h5"),
-        properties=figure_files("fig5_cohesion", f"{RESULTS}/properties/{{case}}.json"),
+        sections=[
+            f"{RESULTS}/section/{c['case']}.h5" for c in FIG_CASES["fig5_cohesion"]
+        ],
+        properties=[
+            f"{RESULTS}/properties/{c['case']}.json"
+            for c in FIG_CASES["fig5_cohesion"]
+        ],
         code=plot_code("microstructure"),
     output:
         pdf=f"{FIGURES}/fig5_cohesion.pdf",
@@ -181,7 +137,7 @@ rule fig5_cohesion:
     resources:
         mem_mb=2000,
     params:
-        cases=figure_case_list("fig5_cohesion"),
+        cases=FIG_CASES["fig5_cohesion"],
         all_names=CASE_NAMES,
         title="Fig. 5: cohesion",
     script:
@@ -190,8 +146,10 @@ rule fig5_cohesion:
 
 use rule fig5_cohesion as fig6_speed with:
     input:
-        sections=figure_files("fig6_speed", f"{RESULTS}/section/{{case}}.h5"),
-        properties=figure_files("fig6_speed", f"{RESULTS}/properties/{{case}}.json"),
+        sections=[f"{RESULTS}/section/{c['case']}.h5" for c in FIG_CASES["fig6_speed"]],
+        properties=[
+            f"{RESULTS}/properties/{c['case']}.json" for c in FIG_CASES["fig6_speed"]
+        ],
         code=plot_code("microstructure"),
     output:
         pdf=f"{FIGURES}/fig6_speed.pdf",
@@ -206,7 +164,7 @@ use rule fig5_cohesion as fig6_speed with:
     benchmark:
         f"{BENCH}/figures/fig6_speed.tsv"
     params:
-        cases=figure_case_list("fig6_speed"),
+        cases=FIG_CASES["fig6_speed"],
         all_names=CASE_NAMES,
         title="Fig. 6: screw speed",
 
@@ -214,9 +172,10 @@ use rule fig5_cohesion as fig6_speed with:
 rule fig7_coordination:
     """Fig. 7: BC-BC coordination number distributions."""
     input:
-        properties=figure_files(
-            "fig7_coordination", f"{RESULTS}/properties/{{case}}.json"
-        ),
+        properties=[
+            f"{RESULTS}/properties/{c['case']}.json"
+            for c in FIG_CASES["fig7_coordination"]
+        ],
         code=plot_code("fig7_coordination"),
     output:
         pdf=f"{FIGURES}/fig7_coordination.pdf",
@@ -229,7 +188,7 @@ rule fig7_coordination:
     log:
         f"{LOGS}/figures/fig7_coordination.log",
     params:
-        cases=figure_case_list("fig7_coordination"),
+        cases=FIG_CASES["fig7_coordination"],
         all_names=CASE_NAMES,
     script:
         "../workflow/scripts/fig7_coordination.py"

@@ -1,0 +1,68 @@
+"""What the figures stage (rules/figures.smk) compares and produces, from config and case matrix."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+
+PLOTTING = "workflow/cathode_dem/plotting"
+#: The style inputs of every figure rule (editing them reruns figures only).
+PLOT_STYLE = (f"{PLOTTING}/style.py", f"{PLOTTING}/common.py", "resources/plot_style.mplstyle")
+#: The figure targets study_outputs() lists, in the study's order.
+FIGURE_NAMES = (
+    "fig2_geometry",
+    "fig3_mixing",
+    "fig4_filling",
+    "fig5_cohesion",
+    "fig6_speed",
+    "fig7_coordination",
+)
+MOVIES = ("filling", "trajectory")
+
+
+def plot_code(*modules: str) -> list[str]:
+    """The style files and the named plotting modules (paths from the repository root)."""
+    return [*PLOT_STYLE, *(f"{PLOTTING}/{m}.py" for m in modules)]
+
+
+def figure_case_lists(figures: dict, case_by_name: dict[str, dict]) -> dict[str, list[dict]]:
+    """``{figure: [case entries]}``; names missing from the case matrix are left out, said so."""
+    out = {}
+    for figure, names in figures.items():
+        if not isinstance(names, list):
+            continue
+        missing = [n for n in names if n not in case_by_name]
+        if missing:
+            sys.stderr.write(
+                f"figures.{figure}: case(s) {', '.join(missing)} not in the case matrix; "
+                "the figure leaves them out\n"
+            )
+        out[figure] = [case_by_name[n] for n in names if n in case_by_name]
+    return out
+
+
+def sweep_groups(cases: Sequence[dict]) -> dict[tuple[str, str], list[dict]]:
+    """``{(base, parameter): [base case, swept cases...]}`` of the user-defined sweeps."""
+    by_name = {c["case"]: c for c in cases}
+    out: dict[tuple[str, str], list[dict]] = {}
+    for case in cases:
+        sweep = case.get("sweep")
+        if sweep:
+            key = (sweep["base"], sweep["parameter"])
+            out.setdefault(key, [by_name[sweep["base"]]]).append(case)
+    return out
+
+
+def figure_targets(
+    results: str,
+    case_names: Sequence[str],
+    sweeps: dict[tuple[str, str], list[dict]],
+    movies: bool,
+) -> list[str]:
+    """All figures (PDF and PNG), sweep trends, summary tables and, if ``movies``, the GIFs."""
+    names = [*FIGURE_NAMES, *(f"sweep_{b}_{p}" for b, p in sweeps)]
+    targets = [f"{results}/figures/{n}.{ext}" for n in names for ext in ("pdf", "png")]
+    targets += [f"{results}/tables/{t}" for t in ("properties.md", "properties.tex", "runs.md")]
+    if movies:
+        targets += [f"{results}/movies/{c}_{m}.gif" for c in case_names for m in MOVIES]
+    return targets
