@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 import pyvista as pv
-
 from cathode_dem import section as sec
 
 CYL = {"origin": [1e-6, -2e-6, 0.0], "axis": [0.0, 0.0, -1.0], "radius": 30e-6, "length": 300e-6}

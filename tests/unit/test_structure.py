@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from cathode_dem import structure
 
 CYL = {"origin": [0.0, 0.0, 0.0], "axis": [0.0, 0.0, 1.0], "radius": 30e-6, "length": 100e-6}

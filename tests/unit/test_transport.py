@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
-
 from cathode_dem import transport
 from cathode_dem.voxels import AM, BC, OUTSIDE, PORE
 

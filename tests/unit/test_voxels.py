@@ -4,7 +4,6 @@ import time
 
 import numpy as np
 import pytest
-
 from cathode_dem import voxels
 from cathode_dem.section import cylinder_frame, extract_section
 
