@@ -172,9 +172,6 @@ class _Dims:
         depth = self.r_tip(s) - self.r_root(s)
         return depth * math.tan(math.radians(self.p["flank_angle_deg"])) / self.lin("pitch", s)
 
-    def flank_width(self, s):
-        return self.q_flank(s) * self.lin("pitch", s)
-
     @property
     def _dp(self) -> float:
         return (self.p["pitch_feed"] - self.p["pitch_tip"]) / self.p["screw_length"]
@@ -308,6 +305,8 @@ def _screw_mesh(d: _Dims, scr: _Screw, res: dict) -> tuple[np.ndarray, np.ndarra
     """
     n_root, n_cols = res["root_segments"], res["segments_per_turn"]
     starts, length = d.p["flight_starts"], d.length_modelled
+    # rows per pitch: land start, land end, flank foot, root points, flank foot; each at
+    # flight phase c0 + cl * q_land(s) + cf * q_flank(s) (in pitches from the land centre)
     c0 = np.r_[0.0, 0.0, 0.0, np.arange(1, n_root) / n_root, 1.0]
     cl = np.r_[-0.5, 0.5, 0.5, 0.5 - np.arange(1, n_root) / n_root, -0.5]
     cf = np.r_[0.0, 0.0, 1.0, 1.0 - 2.0 * np.arange(1, n_root) / n_root, -1.0]
