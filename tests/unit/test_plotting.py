@@ -141,25 +141,23 @@ def test_empty_case_list_renders_a_placeholder(tmp_path, render):
         assert im.info["dpi"] == pytest.approx((300, 300), abs=0.5)
 
 
+def rgb(hex_colour: str) -> np.ndarray:
+    return np.array([int(hex_colour[i : i + 2], 16) for i in (1, 3, 5)], dtype=float)
+
+
 def test_particles_take_their_type_colour():
     x = np.array([[0.0, 0.0, 0.0], [3e-6, 0.0, 0.0]])
     view = common.View(direction=(0.0, 1.0, 0.0), up=(0.0, 0.0, 1.0))
+    palette = {t: rgb(c) / np.linalg.norm(rgb(c)) for t, c in TYPE_COLOURS.items()}
     for name, type_id in common.TYPE_IDS.items():
         image = common.render_particles(x, [type_id] * 2, [1e-6] * 2, view, size=(200, 120))
-        ink = image[np.any(image < 250, axis=2)].astype(float)
-        target = np.array([int(TYPE_COLOURS[name][i : i + 2], 16) for i in (1, 3, 5)])
-        others = [
-            np.array([int(c[i : i + 2], 16) for i in (1, 3, 5)])
-            for t, c in TYPE_COLOURS.items()
-            if t != name
-        ]
+        ink = image.reshape(-1, 3).astype(float)
+        ink = ink[(ink.min(axis=1) < 240) & (np.linalg.norm(ink, axis=1) > 80)]
         hue = ink / np.linalg.norm(ink, axis=1, keepdims=True)
-        mean = hue.mean(axis=0)
-
-        def dist(colour, mean=mean):
-            return np.linalg.norm(mean - colour / np.linalg.norm(colour))
-
-        assert all(dist(target) < dist(o) for o in others)
+        nearest = [
+            min(palette, key=lambda t, h=h: float(np.linalg.norm(h - palette[t]))) for h in hue
+        ]
+        assert nearest.count(name) > 0.8 * len(nearest)
 
 
 def test_crop_together_keeps_one_scale():

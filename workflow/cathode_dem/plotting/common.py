@@ -215,14 +215,6 @@ def panel_letter(ax: plt.Axes, letter: str) -> None:
     )
 
 
-def _sphere_resolution(n: int) -> int:
-    if n <= 5_000:
-        return 16
-    if n <= 30_000:
-        return 10
-    return 6
-
-
 def _content_box(image: np.ndarray, background: int = 255) -> tuple[int, int, int, int] | None:
     mask = np.any(image < background - 2, axis=2)
     if not mask.any():
@@ -244,24 +236,28 @@ def crop_together(images: Sequence[np.ndarray], margin: int = 4) -> list[np.ndar
     return [im[r0:r1, c0:c1] for im in images]
 
 
-def _add_particles(plotter, x, types, radius, opacity: float = 1.0) -> None:
+def _add_particles(plotter, x, types, radius) -> None:
+    """Particles as shaded sphere impostors of their true radius (fast for 1e5 particles)."""
     import pyvista as pv
 
     x = np.asarray(x, dtype=float).reshape(-1, 3)
     types = np.asarray(types).reshape(-1)
     radius = np.asarray(radius, dtype=float).reshape(-1)
-    res = _sphere_resolution(len(x))
-    sphere = pv.Sphere(radius=1.0, theta_resolution=res, phi_resolution=res)
     for name, type_id in TYPE_IDS.items():
         sel = types == type_id
         if not sel.any():
             continue
         cloud = pv.PolyData(x[sel])
         cloud["radius"] = radius[sel]
-        glyphs = cloud.glyph(scale="radius", orient=False, geom=sphere)
-        plotter.add_mesh(
-            glyphs, color=TYPE_COLOURS[name], smooth_shading=True, opacity=opacity, specular=0.2
+        actor = plotter.add_mesh(
+            cloud,
+            style="points_gaussian",
+            render_points_as_spheres=True,
+            emissive=False,
+            color=TYPE_COLOURS[name],
         )
+        actor.mapper.scale_array = "radius"
+        actor.mapper.scale_factor = 1.0
 
 
 def add_scene(plotter, scene: Scene | None, screw_angles: dict | None, housing_opacity: float):
@@ -281,12 +277,16 @@ def add_scene(plotter, scene: Scene | None, screw_angles: dict | None, housing_o
             plotter.add_mesh(mesh, color=MESH_COLOUR, opacity=housing_opacity)
 
 
+#: Renders are drawn this many times larger, then downsampled (anti-aliasing).
+SUPERSAMPLE = 2
+
+
 def make_plotter(size: tuple[int, int]):
-    """An off-screen pyvista plotter with white background."""
+    """An off-screen pyvista plotter with white background (``SUPERSAMPLE`` x ``size``)."""
     import pyvista as pv
 
     pv.OFF_SCREEN = True
-    plotter = pv.Plotter(off_screen=True, window_size=list(size))
+    plotter = pv.Plotter(off_screen=True, window_size=[SUPERSAMPLE * s for s in size])
     plotter.set_background("white")
     plotter.enable_parallel_projection()
     return plotter
@@ -302,9 +302,13 @@ def set_camera(plotter, view: View) -> None:
 
 def screenshot(plotter, crop: bool = True) -> np.ndarray:
     """Render and return the RGB image (whitespace cropped), then close the plotter."""
-    image = plotter.screenshot(return_img=True)
+    from PIL import Image
+
+    image = np.asarray(plotter.screenshot(return_img=True))[..., :3]
     plotter.close()
-    image = np.asarray(image)[..., :3]
+    if SUPERSAMPLE > 1:
+        h, w = image.shape[0] // SUPERSAMPLE, image.shape[1] // SUPERSAMPLE
+        image = np.asarray(Image.fromarray(image).resize((w, h), Image.Resampling.LANCZOS))
     return crop_together([image])[0] if crop else image
 
 

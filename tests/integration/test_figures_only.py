@@ -1,0 +1,104 @@
+"""Editing plotting code or the style reruns figure jobs only, and the report builds.
+
+Runs on the smoke study (session fixture ``smoke_study`` in conftest.py).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import time
+from pathlib import Path
+
+import pytest
+from PIL import Image
+
+from tests.integration.conftest import snakemake
+
+pytestmark = pytest.mark.integration
+
+SMOKE = ("--configfile", "config/smoke.yaml")
+RESULTS = Path("results/smoke")
+#: Rules of the figures stage (plus the aggregating rule ``all``).
+FIGURE_RULES = {
+    "fig2_geometry",
+    "fig3_mixing",
+    "fig4_filling",
+    "fig5_cohesion",
+    "fig6_speed",
+    "fig7_coordination",
+    "sweep_trend",
+    "properties_summary",
+    "run_summary",
+    "movies",
+    "all",
+}
+
+
+def scheduled(workdir: Path, *targets: str) -> dict[str, int]:
+    """Jobs ``snakemake -n`` would run: {rule: count} from its job stats."""
+    out = snakemake(workdir, "-n", *targets, *SMOKE).stdout
+    if "Job stats:" not in out:
+        assert "Nothing to be done" in out, out[-3000:]
+        return {}
+    table = out.split("Job stats:", 1)[1].split("\n\n", 1)[0]
+    jobs = dict(re.findall(r"^(\w+)\s+(\d+)\s*$", table, flags=re.MULTILINE))
+    jobs.pop("total", None)
+    return {rule: int(n) for rule, n in jobs.items()}
+
+
+def touch(path: Path) -> None:
+    later = time.time() + 2
+    os.utime(path, (later, later))
+
+
+def test_smoke_study_is_complete(smoke_study):
+    assert scheduled(smoke_study) == {}
+    for name in ("fig3_mixing", "fig4_filling", "fig5_cohesion", "fig6_speed", "fig7_coordination"):
+        with Image.open(smoke_study / RESULTS / "figures" / f"{name}.png") as im:
+            assert im.info["dpi"] == pytest.approx((300, 300), abs=0.5)
+        assert (smoke_study / RESULTS / "figures" / f"{name}.pdf").stat().st_size > 1000
+
+
+@pytest.mark.parametrize(
+    "edited, expected",
+    [
+        ("workflow/cathode_dem/plotting/fig3_mixing.py", {"fig3_mixing"}),
+        ("workflow/cathode_dem/plotting/microstructure.py", {"fig5_cohesion", "fig6_speed"}),
+        ("workflow/cathode_dem/plotting/common.py", {"fig3_mixing", "fig7_coordination"}),
+        ("workflow/cathode_dem/plotting/style.py", {"fig2_geometry", "fig4_filling"}),
+        ("resources/plot_style.mplstyle", {"fig2_geometry", "fig7_coordination"}),
+    ],
+)
+def test_editing_plotting_code_schedules_figure_jobs_only(smoke_study, edited, expected):
+    touch(smoke_study / edited)
+    jobs = scheduled(smoke_study)
+    assert expected <= set(jobs), jobs
+    assert set(jobs) <= FIGURE_RULES, f"non-figure jobs scheduled after editing {edited}: {jobs}"
+
+
+def test_figures_rerender_then_report(smoke_study):
+    touch(smoke_study / "workflow/cathode_dem/plotting/common.py")
+    snakemake(smoke_study, "--cores", "2", *SMOKE)
+    assert scheduled(smoke_study) == {}
+    report = smoke_study / "report.html"
+    snakemake(smoke_study, "--report", str(report), *SMOKE)
+    text = report.read_text(errors="replace")
+    assert report.stat().st_size > 100_000
+    assert "fig3_mixing.png" in text and "Fig. 5" in text
+
+
+def test_movies_and_tables_of_one_case(smoke_study):
+    targets = [
+        str(RESULTS / "movies" / "C_filling.gif"),
+        str(RESULTS / "movies" / "C_trajectory.gif"),
+        str(RESULTS / "tables" / "properties.md"),
+        str(RESULTS / "tables" / "runs.md"),
+    ]
+    jobs = scheduled(smoke_study, *targets)
+    assert set(jobs) <= FIGURE_RULES, jobs
+    snakemake(smoke_study, "--cores", "2", *targets, *SMOKE)
+    for target in targets[:2]:
+        with Image.open(smoke_study / target) as im:
+            assert im.n_frames >= 2
+    assert "| C |" in (smoke_study / targets[2]).read_text()
