@@ -199,3 +199,25 @@ def test_smoke_study_on_slurm_matches_local_run(slurm_cluster, tmp_path):
         ["squeue", "-h", "-t", "PD,R,CG", "-o", "%i %j %T"], capture_output=True, text=True
     ).stdout.strip()
     assert not left, f"jobs still queued: {left}"
+
+
+def test_walltime_kill_is_retried_and_resumes(slurm_cluster, tmp_path):
+    """A job killed at its walltime (TIMEOUT) is resubmitted by the profile's
+    `retries` with `runtime` scaled by attempt, and resumes from the files it
+    keeps outside its outputs (as `simulate` does with its restart files)."""
+    work = tmp_path / "walltime"
+    copy_mock(work)
+    target = "results/mock-smoke/walltime_demo/segments.txt"
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("SBATCH_", "SLURM_"))}
+    _, took = snakemake(
+        work, "--workflow-profile", "profiles/slurm", *TEST_CLUSTER_FLAGS, target, env=env
+    )
+    print(f"\nwalltime demo {took:.0f} s")
+    logs = sorted((work / ".snakemake/slurm_logs/rule_walltime_demo").glob("*.log"))
+    jobs = [scontrol_job(p.stem) for p in sorted(logs, key=lambda p: int(p.stem))]
+    assert [j["JobState"] for j in jobs] == ["TIMEOUT", "COMPLETED"], jobs
+    assert [j["TimeLimit"] for j in jobs] == ["00:01:00", "00:02:00"], jobs
+    segments = (work / target).read_text().splitlines()
+    assert [s.split()[1] for s in segments] == ["1", "2", "3", "4", "5"], segments
+    attempts = [s.split()[-1] for s in segments]
+    assert attempts == sorted(attempts) and set(attempts) == {"1", "2"}, segments
