@@ -342,6 +342,12 @@ def render_particles(
 # ---------------------------------------------------------------------- panels
 
 
+def image_height(images: Sequence[np.ndarray], width: float, limit: float) -> float:
+    """Height (in) that shows the tallest of ``images`` at ``width`` (in), at most ``limit``."""
+    aspect = max(im.shape[0] / im.shape[1] for im in images)
+    return min(width * aspect, limit)
+
+
 def image_panel(
     ax: plt.Axes, image: np.ndarray, title: str | None = None, letter: str | None = None
 ) -> None:

@@ -17,6 +17,7 @@ from cathode_dem.snapshots import read_snapshot
 
 PathLike = str | os.PathLike[str]
 LETTERS = string.ascii_lowercase
+RDF_HEIGHT = 1.7  # inches
 
 
 def render_mixing_figure(
@@ -37,15 +38,6 @@ def render_mixing_figure(
     scene = common.load_scene(geometry_json)
     view = common.extruder_view(scene)
     n = len(cases)
-    fig, axes = plt.subplots(
-        2,
-        n,
-        figsize=(DOUBLE_COLUMN, 4.6),
-        height_ratios=[1.7, 1.0],
-        squeeze=False,
-        layout="constrained",
-    )
-    rdf_axes = axes[1]
     rdfs, images, snap_times = [], [], []
     for snap_path, structure_path in zip(snapshots, structures, strict=True):
         rdf = read_json(structure_path)["rdf"]
@@ -59,6 +51,16 @@ def render_mixing_figure(
         rdfs.append(rdf)
         snap_times.append(float(snap["time"]))
     images = common.crop_together(images)
+    top = common.image_height(images, 0.9 * DOUBLE_COLUMN / n, 4.0)
+    fig, axes = plt.subplots(
+        2,
+        n,
+        figsize=(DOUBLE_COLUMN, top + RDF_HEIGHT + 0.8),
+        height_ratios=[top, RDF_HEIGHT],
+        squeeze=False,
+        layout="constrained",
+    )
+    rdf_axes = axes[1]
     for k, (case, rdf) in enumerate(zip(cases, rdfs, strict=True)):
         common.image_panel(axes[0, k], images[k], common.case_label(case, width=34), LETTERS[k])
         axes[0, k].text(

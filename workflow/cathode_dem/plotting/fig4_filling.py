@@ -21,6 +21,7 @@ from cathode_dem.plotting.style import DOUBLE_COLUMN, save_figure, use_style
 from cathode_dem.snapshots import read_snapshot
 
 PathLike = str | os.PathLike[str]
+CURVE_WIDTH = 1.6  # width of the fill-curve column relative to one view
 
 
 def view_times(end_times: Sequence[float], n_views: int) -> np.ndarray:
@@ -52,10 +53,6 @@ def render_filling_figure(
     n_views = max(1, min(n_views, min(len(t) for t in times)))
     shown = view_times([t[-1] for t in times], n_views)
     n = len(cases)
-    fig = plt.figure(figsize=(DOUBLE_COLUMN, 0.4 + 2.1 * n), layout="constrained")
-    grid = fig.add_gridspec(n, n_views + 1, width_ratios=[1.0] * n_views + [1.5])
-    letters = iter(string.ascii_lowercase)
-    curve_ax = fig.add_subplot(grid[:, -1])
     names = list(all_names) or [c["case"] for c in cases]
     renders, notes = [], []
     for row, (snap_path, structure) in enumerate(zip(snapshots, structures, strict=True)):
@@ -79,6 +76,12 @@ def render_filling_figure(
                 note += f", fill {100 * fill[index]:.0f} %"
             notes.append(note)
     renders = common.crop_together(renders)
+    ratios = [1.0] * n_views + [CURVE_WIDTH]
+    row = common.image_height(renders, 0.9 * DOUBLE_COLUMN / sum(ratios), 3.2) + 0.35
+    fig = plt.figure(figsize=(DOUBLE_COLUMN, 0.4 + max(row * n, 2.4)), layout="constrained")
+    grid = fig.add_gridspec(n, n_views + 1, width_ratios=ratios)
+    letters = iter(string.ascii_lowercase)
+    curve_ax = fig.add_subplot(grid[:, -1])
     for row, (case, structure) in enumerate(zip(cases, structures, strict=True)):
         colour = common.case_colour(case["case"], names)
         for col in range(n_views):
