@@ -127,6 +127,10 @@ feed:
   batch_fill_fraction: 0.1
   # Sequential feeding (case B): segments per BC-then-AM cycle.
   sequential_cycle_segments: 10
+  # Prefill: start with a plug of premixed paste (volume fraction) in the die and
+  # filament ("die_and_filament") to shorten the filling transient, or "none"
+  # (the study: one pass into an empty extruder).
+  prefill: {region: die_and_filament, volume_fraction: 0.3}
 
 simulation:
   rayleigh_fraction: 0.2  # the study: 20 % of the Rayleigh time

@@ -27,6 +27,7 @@ feed:
   velocity: 0.02
   batch_fill_fraction: 0.1
   sequential_cycle_segments: 20
+  prefill: {region: none, volume_fraction: 0.3}
 
 simulation:
   rayleigh_fraction: 0.2

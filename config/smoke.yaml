@@ -24,18 +24,19 @@ geometry:
   resolution: {}
 
 feed:
-  fill_time: 0.01
+  fill_time: 0.15
   packing_fraction: 0.55
   velocity: 0.05
   batch_fill_fraction: 0.2
   sequential_cycle_segments: 4
+  prefill: {region: die_and_filament, volume_fraction: 0.3}
 
 simulation:
   rayleigh_fraction: 0.2
   gravity: 9.81
   segment_time: 0.001
   thermo_per_segment: 2
-  max_time: 0.008
+  max_time: 0.006
   mpi_ranks: 1
   neighbor_skin_bc_diameters: 0.25
   lost_fraction_limit: 0.05

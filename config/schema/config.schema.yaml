@@ -131,8 +131,16 @@ properties:
   feed:
     type: object
     additionalProperties: false
-    required: [fill_time, packing_fraction, velocity, batch_fill_fraction, sequential_cycle_segments]
+    required: [fill_time, packing_fraction, velocity, batch_fill_fraction, sequential_cycle_segments,
+               prefill]
     properties:
+      prefill:
+        type: object
+        additionalProperties: false
+        required: [region, volume_fraction]
+        properties:
+          region: {type: string, enum: [none, die_and_filament]}
+          volume_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.45}
       fill_time: {$ref: "#/$defs/positive"}
       packing_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.74}
       velocity: {$ref: "#/$defs/nonnegative"}

@@ -61,7 +61,8 @@ def test_run_record_is_complete_and_physical(smoke_study, case):
     p = run["particles"]
     assert p["fed"]["AM"] > 0 and p["fed"]["BC"] > 0
     assert p["inside"] > 0 and p["lost"] >= 0
-    assert p["fed"]["AM"] + p["fed"]["BC"] == p["inside"] + sum(p["out"].values()) + p["lost"]
+    total_in = sum(p["fed"].values()) + sum(p["prefilled"].values())
+    assert total_in == p["inside"] + sum(p["out"].values()) + p["lost"]
     assert 0 < run["fed_am_volume_fraction"] < 1
     assert run["time_step_over_rayleigh_time"] == pytest.approx(0.2)
     assert run["particle_steps_per_second"] > 0

@@ -21,7 +21,13 @@ GEOMETRY = {
     },
     "box": [-2e-4, 2e-4, -2e-4, 2e-4, -4e-4, 5e-4],
     "volumes": {"free_volume": 2e-11},
-    "scaled": {"screw_tip_diameter_feed": 2e-4, "channel_depth_feed": 5e-5},
+    "scaled": {
+        "screw_tip_diameter_feed": 2e-4,
+        "channel_depth_feed": 5e-5,
+        "z_die_top": 1.8e-4,
+        "z_filament_end": -1.8e-4,
+    },
+    "filament": {"origin": [0, 0, 0], "axis": [0, 0, -1], "radius": 3e-5, "length": 1.8e-4},
 }
 
 
@@ -115,3 +121,18 @@ def test_reductions_are_reported(default_config):
     bcbc = groups["dimensionless_groups"]["BC-BC"]
     assert 0 < bcbc["cohesion_number_ced_over_estar"] < 1
     assert math.isfinite(bcbc["inertial_stress_over_estar"])
+
+
+def test_prefill_plug_fits_die_and_filament(default_config):
+    plan = _plan(default_config, "side_by_side")
+    cyl = plan["prefill"]["cylinder"]
+    assert cyl["radius"] < GEOMETRY["filament"]["radius"]
+    assert GEOMETRY["scaled"]["z_filament_end"] < cyl["zlo"] < cyl["zhi"]
+    phi = plan["prefill"]["volume_fraction"]
+    assert phi["AM"] / (phi["AM"] + phi["BC"]) == pytest.approx(
+        plan["formulation"]["am_volume_fraction"]
+    )
+    text = deck.render_deck(plan)
+    assert text.count("insert/pack") == 2 and "region prefill cylinder z" in text
+    default_config["feed"]["prefill"]["region"] = "none"
+    assert "insert/pack" not in deck.render_deck(_plan(default_config, "premix"))

@@ -91,6 +91,7 @@ def test_totals_count_lost_particles():
             "count_in": {"AM": 10, "BC": 30},
             "count_out": {"AM": 0, "BC": 0},
             "atoms": 40,
+            "count_prefill": {"AM": 3, "BC": 5},
             "mass_in": {"AM": 1, "BC": 1},
             "mass_out": {"AM": 0, "BC": 0},
         },
@@ -98,13 +99,15 @@ def test_totals_count_lost_particles():
             "count_in": {"AM": 10, "BC": 30},
             "count_out": {"AM": 2, "BC": 5},
             "atoms": 70,
+            "count_prefill": {"AM": 0, "BC": 0},
             "mass_in": {"AM": 1, "BC": 1},
             "mass_out": {"AM": 0, "BC": 0},
         },
     ]
     t = runcontrol.totals(segs)
     assert t["fed"] == {"AM": 20, "BC": 60}
-    assert t["lost"] == 80 - 7 - 70
+    assert t["prefilled"] == {"AM": 3, "BC": 5}
+    assert t["lost"] == 80 + 8 - 7 - 70
 
 
 def test_mean_overlap_measures_contacts():

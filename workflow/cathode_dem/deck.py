@@ -27,6 +27,8 @@ THERMO_COLUMNS = (
     "v_in_bc",
     "v_n_in_am",
     "v_n_in_bc",
+    "v_n_pre_am",
+    "v_n_pre_bc",
     "v_out_am",
     "v_out_bc",
     "v_n_out_am",
@@ -59,6 +61,7 @@ def render_deck(plan: dict) -> str:
     lines = [
         f"# LIGGGHTS deck of case {plan['case']} (study {plan['study']}), from cathode_dem.deck",
         "# variables: resume restart_in upto restart_out snapshot_out feed_am feed_bc",
+        "# a fresh start (resume 0) may prefill the die and filament before feeding starts",
         "atom_modify map array",
         'if "${resume} == 0" then &',
         '  "atom_style granular" &',
@@ -134,6 +137,28 @@ def render_deck(plan: dict) -> str:
             f'  "variable in_{key} equal 0.0" &',
             f'  "variable n_in_{key} equal 0"',
         ]
+    prefill = plan["prefill"]
+    if prefill:
+        c = prefill["cylinder"]
+        lines.append(
+            f"region prefill cylinder z {_num(c['x'])} {_num(c['y'])} {_num(c['radius'])} "
+            f"{_num(c['zlo'])} {_num(c['zhi'])} units box volume_limit 1e-24"
+        )
+    for ptype in ("AM", "BC"):
+        key = ptype.lower()
+        if prefill:
+            lines += [
+                'if "${resume} == 0" then &',
+                f'  "fix prefill_{key} {key} insert/pack seed {plan["seeds"][ptype][3]} '
+                f"distributiontemplate dist_{key} insert_every once overlapcheck yes all_in yes "
+                f"volumefraction_region {_num(prefill['volume_fraction'][ptype])} "
+                f'region prefill ntry_mc 10000" &',
+                f'  "variable n_pre_{key} equal f_prefill_{key}[1]" &',
+                "else &",
+                f'  "variable n_pre_{key} equal 0"',
+            ]
+        else:
+            lines.append(f"variable n_pre_{key} equal 0")
     lines += [
         "fix integrate all nve/sphere",
         "fix out_am am massflow/mesh mesh outlet_face vec_side 0.0 0.0 -1.0 "

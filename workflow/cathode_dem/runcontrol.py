@@ -53,6 +53,7 @@ class SegmentResult:
     n_bc: int
     mass_in: dict
     count_in: dict
+    count_prefill: dict
     mass_out: dict
     count_out: dict
     wall_time: float
@@ -265,6 +266,7 @@ class CaseRun:
             n_bc=int(last["v_n_bc"]),
             mass_in={"AM": delta("v_in_am"), "BC": delta("v_in_bc")},
             count_in={"AM": int(delta("v_n_in_am")), "BC": int(delta("v_n_in_bc"))},
+            count_prefill={"AM": int(delta("v_n_pre_am")), "BC": int(delta("v_n_pre_bc"))},
             mass_out={"AM": delta("v_out_am"), "BC": delta("v_out_bc")},
             count_out={"AM": int(delta("v_n_out_am")), "BC": int(delta("v_n_out_bc"))},
             wall_time=wall,
@@ -317,7 +319,7 @@ class CaseRun:
 
     def _check_losses(self, progress: dict) -> None:
         counts = totals(progress["segments"])
-        fed = counts["fed"]["AM"] + counts["fed"]["BC"]
+        fed = sum(counts["fed"].values()) + sum(counts["prefilled"].values())
         lost = counts["lost"]
         limit = self.plan["lost_fraction_limit"]
         if fed > 0 and lost > limit * fed:
@@ -357,13 +359,16 @@ class CaseRun:
 def totals(segments: list[dict]) -> dict:
     """Cumulative particle counts and masses over segments."""
     fed = {t: sum(s["count_in"][t] for s in segments) for t in ("AM", "BC")}
+    prefilled = {t: sum(s["count_prefill"][t] for s in segments) for t in ("AM", "BC")}
     out = {t: sum(s["count_out"][t] for s in segments) for t in ("AM", "BC")}
     inside = segments[-1]["atoms"] if segments else 0
+    total_in = sum(fed.values()) + sum(prefilled.values())
     return {
         "fed": fed,
+        "prefilled": prefilled,
         "out": out,
         "inside": inside,
-        "lost": fed["AM"] + fed["BC"] - out["AM"] - out["BC"] - inside,
+        "lost": total_in - out["AM"] - out["BC"] - inside,
         "mass_fed": {t: sum(s["mass_in"][t] for s in segments) for t in ("AM", "BC")},
         "mass_out": {t: sum(s["mass_out"][t] for s in segments) for t in ("AM", "BC")},
     }

@@ -78,13 +78,15 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         share = 1.0 if strategy == "sequential" else volume_share[ptype]
         mass_rate = solid_rate * share * sim.density[ptype]
         particle_volume = math.pi / 6.0 * sim.diameter[ptype] ** 3
-        insert_every = _insert_every(block, solid_rate * share, particle_volume, dt, feed_cfg)
+        velocity = _feed_velocity(block, solid_rate * share, feed_cfg)
         feed[ptype] = {
             "block": block,
             "mass_rate": mass_rate,
             "volume_rate": solid_rate * share,
-            "insert_every": insert_every,
-            "velocity": _feed_velocity(block, solid_rate * share, feed_cfg),
+            "insert_every": _insert_every(
+                block, solid_rate * share, particle_volume, dt, velocity, feed_cfg
+            ),
+            "velocity": velocity,
         }
 
     e_star = {
@@ -149,9 +151,10 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
             },
         },
         "seeds": {
-            "AM": [_seed(study["seed"], k) for k in (1, 2, 3)],
-            "BC": [_seed(study["seed"], k) for k in (4, 5, 6)],
+            "AM": [_seed(study["seed"], k) for k in (1, 2, 3, 4)],
+            "BC": [_seed(study["seed"], k) for k in (5, 6, 7, 8)],
         },
+        "prefill": _prefill(feed_cfg["prefill"], geometry, formulation),
         "steady_state": config["steady_state"],
         "lost_fraction_limit": sim_cfg["lost_fraction_limit"],
         "snapshot_every_segments": sim_cfg["snapshot_every_segments"],
@@ -160,6 +163,33 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         ),
     }
     return plan
+
+
+def _prefill(cfg: dict, geometry: dict, formulation) -> dict | None:
+    """A plug of premixed paste in the die and filament at the start, or None.
+
+    It shortens the filling transient; the cylinder has the outlet radius (it
+    fits inside the converging die) and spans filament and die.
+    """
+    if cfg["region"] == "none":
+        return None
+    fil = geometry["filament"]
+    scaled = geometry["scaled"]
+    phi = cfg["volume_fraction"]
+    return {
+        "region": cfg["region"],
+        "cylinder": {
+            "x": fil["origin"][0],
+            "y": fil["origin"][1],
+            "radius": fil["radius"] * 0.98,
+            "zlo": scaled["z_filament_end"] + 0.01 * fil["length"],
+            "zhi": scaled["z_die_top"],
+        },
+        "volume_fraction": {
+            "AM": phi * formulation.am_volume_fraction,
+            "BC": phi * formulation.bc_volume_fraction,
+        },
+    }
 
 
 def _feed_velocity(block, volume_rate, feed_cfg) -> float:
@@ -172,13 +202,19 @@ def _feed_velocity(block, volume_rate, feed_cfg) -> float:
     return max(feed_cfg["velocity"], volume_rate / (feed_cfg["batch_fill_fraction"] * area))
 
 
-def _insert_every(block, volume_rate, particle_volume, dt, feed_cfg) -> int:
-    """Steps between insertions so that one batch fills at most a share of the inlet block."""
+def _insert_every(block, volume_rate, particle_volume, dt, velocity, feed_cfg) -> int:
+    """Steps between insertion batches.
+
+    A batch fills at most ``batch_fill_fraction`` of the inlet block, and the
+    previous batch has moved a quarter of the block height before the next
+    arrives, so the feed is a stream rather than a few large slugs; a batch
+    holds at least one particle.
+    """
     block_volume = (block[1] - block[0]) * (block[3] - block[2]) * (block[5] - block[4])
-    batch_volume = feed_cfg["batch_fill_fraction"] * block_volume
-    steps = max(1, int(batch_volume / (volume_rate * dt)))
-    # at least one particle per batch
-    return max(steps, math.ceil(particle_volume / (volume_rate * dt)))
+    by_volume = feed_cfg["batch_fill_fraction"] * block_volume / (volume_rate * dt)
+    by_motion = 0.25 * (block[5] - block[4]) / (velocity * dt)
+    at_least_one = math.ceil(particle_volume / (volume_rate * dt))
+    return max(1, at_least_one, int(min(by_volume, by_motion)))
 
 
 def reduction_report(
