@@ -9,7 +9,14 @@ from cathode_dem.io import read_json
 def main(smk):
     final = snapshots.read_snapshot(smk.input.snapshots, -1)
     cylinder = read_json(smk.input.geometry)["filament"]
-    sec = section.extract_section(final, cylinder, smk.params.end_margin)
+    particles = {
+        "ids": final["id"],
+        "types": final["type"],
+        "x": final["x"],
+        "v": final["v"],
+        "radius": final["radius"],
+    }
+    sec = section.extract_section(particles, cylinder, smk.params.end_margin)
     meta = {
         "time": float(final["time"]),
         "step": int(final["step"]),
