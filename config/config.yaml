@@ -99,20 +99,21 @@ cohesion:
 
 reductions:
   # Young's moduli of all materials are divided by this (the study: 1000).
-  # 1e5 gives a 10x larger time step than the study's.
-  stiffness_divisor: 1.0e+5
+  # 1e7 gives a 100x larger time step than the study's; CED follows (see cohesion).
+  stiffness_divisor: 1.0e+7
   # Densities are multiplied by this (1 = physical). Raising it lengthens the
   # time step as sqrt(factor) but raises inertial stresses by the same factor.
   density_factor: 1.0
   notes: >-
-    Stiffness divided by 1e5 (the study: 1e3) with CED scaled alike;
-    screws truncated to their tip end; 0.2 s of simulated time at most.
+    Stiffness divided by 1e7 (the study: 1e3) with CED scaled alike; screws
+    cut to the 10 % nearest the die (1.3 flight turns); starve-fed; die and
+    filament prefilled; 0.18 s of simulated time (1.5 revolutions at 500 rpm).
 
 geometry:
   lab_parameters: resources/extruder_lab.yaml
   outlet_diameter: 60.0e-6  # the study's scaled outlet (2000 um in the lab)
   # Only the tip-end fraction of the screws nearest the die is modelled.
-  keep_length_fraction: 0.25
+  keep_length_fraction: 0.1
   filament_length_diameters: 5.0
   min_clearance: 2.0e-6  # screw-screw and screw-barrel, below a BC radius
   resolution: {}
@@ -120,7 +121,7 @@ geometry:
 feed:
   # Time in which the feeder delivers a packed volume equal to the free volume
   # of the modelled extruder (same feeder for every case).
-  fill_time: 0.2
+  fill_time: 1.1
   packing_fraction: 0.55
   velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat
   # One insertion batch fills at most this share of the inlet block.
@@ -135,9 +136,9 @@ feed:
 simulation:
   rayleigh_fraction: 0.2  # the study: 20 % of the Rayleigh time
   gravity: 9.81
-  segment_time: 0.005  # simulated time per restartable segment
+  segment_time: 0.01  # simulated time per restartable segment
   thermo_per_segment: 5
-  max_time: 0.2  # simulated time limit per case
+  max_time: 0.18  # simulated time limit per case
   mpi_ranks: 1  # measured: 2 ranks are slower than 1 on a 2-vCPU machine
   neighbor_skin_bc_diameters: 0.25
   lost_fraction_limit: 0.02  # fail a case losing more than this through walls

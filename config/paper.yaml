@@ -16,7 +16,9 @@ reductions:
 geometry:
   lab_parameters: resources/extruder_lab.yaml
   outlet_diameter: 60.0e-6
-  keep_length_fraction: 1.0
+  # The study's ~2e5 particles fill the 30 % of the scaled screws nearest the
+  # die (3.6 flight turns); the whole scaled screws would hold ~1.2e6.
+  keep_length_fraction: 0.3
   filament_length_diameters: 5.0
   min_clearance: 2.0e-6
   resolution: {}
