@@ -65,6 +65,8 @@ def test_run_record_is_complete_and_physical(smoke_study, case):
     assert total_in == p["inside"] + sum(p["out"].values()) + p["lost"]
     assert 0 < run["fed_am_volume_fraction"] < 1
     assert run["time_step_over_rayleigh_time"] == pytest.approx(0.2)
+    # LIGGGHTS's own check/timestep/gran agrees with the plan's Rayleigh time
+    assert run["liggghts_timestep_check"]["dt_over_rayleigh_max"] == pytest.approx(0.2, rel=0.02)
     assert run["particle_steps_per_second"] > 0
     assert run["reductions"]["stiffness_divisor"] == 1e6
     assert "LIGGGHTS" in run["software"]["liggghts"]

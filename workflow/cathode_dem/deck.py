@@ -33,6 +33,9 @@ THERMO_COLUMNS = (
     "v_out_bc",
     "v_n_out_am",
     "v_n_out_bc",
+    "f_timestep_check[1]",
+    "f_timestep_check[2]",
+    "f_timestep_check[3]",
     "cpu",
 )
 SNAPSHOT_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "radius")

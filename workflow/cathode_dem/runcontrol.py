@@ -59,6 +59,7 @@ class SegmentResult:
     wall_time: float
     particle_steps: float
     feed: dict
+    timestep_check: dict
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -272,6 +273,7 @@ class CaseRun:
             wall_time=wall,
             particle_steps=steps * 0.5 * (first["atoms"] + last["atoms"]),
             feed={"AM": feed_am, "BC": feed_bc},
+            timestep_check=_timestep_check(rows[1:]),
         )
         record = result.as_dict() | {"restart": restart_out, "dump": dump_out, "log": log_file}
         progress["segments"].append(record)
@@ -354,6 +356,19 @@ class CaseRun:
         if self._child is not None and self._child.poll() is None:
             self._child.terminate()
         raise SystemExit(f"terminated by signal {signum}; resume by re-running the workflow")
+
+
+def _timestep_check(rows: list[dict]) -> dict:
+    """LIGGGHTS's own check/timestep/gran over a segment (worst row).
+
+    Fractions of the Rayleigh and Hertz times, and the skin over the largest
+    relative distance two particles travel per step (> 1 is safe).
+    """
+    return {
+        "dt_over_rayleigh": max(r["f_timestep_check[1]"] for r in rows),
+        "dt_over_hertz": max(r["f_timestep_check[2]"] for r in rows),
+        "skin_over_travel_min": min(r["f_timestep_check[3]"] for r in rows),
+    }
 
 
 def totals(segments: list[dict]) -> dict:
@@ -499,6 +514,11 @@ def finalize(
         "rayleigh_time": plan["rayleigh_time"],
         "time_step_over_rayleigh_time": plan["dt"] / plan["rayleigh_time"],
         "rayleigh_limiting_type": plan["rayleigh_limiting_type"],
+        "liggghts_timestep_check": {
+            "dt_over_rayleigh_max": max(s["timestep_check"]["dt_over_rayleigh"] for s in segs),
+            "dt_over_hertz_max": max(s["timestep_check"]["dt_over_hertz"] for s in segs),
+            "skin_over_travel_min": min(s["timestep_check"]["skin_over_travel_min"] for s in segs),
+        },
         "mpi_ranks": plan["mpi_ranks"],
         "reductions": reductions,
         "software": software_versions(run.workdir),
