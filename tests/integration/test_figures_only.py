@@ -47,7 +47,10 @@ def scheduled(workdir: Path, *targets: str) -> dict[str, int]:
     return {rule: int(n) for rule, n in jobs.items()}
 
 
-def touch(path: Path) -> None:
+def edit(path: Path) -> None:
+    """Change the file's content (snakemake ignores a new mtime if the checksum is unchanged)."""
+    with open(path, "a") as fh:
+        fh.write(f"\n# edited by test_figures_only at {time.time()}\n")
     later = time.time() + 2
     os.utime(path, (later, later))
 
@@ -71,14 +74,14 @@ def test_smoke_study_is_complete(smoke_study):
     ],
 )
 def test_editing_plotting_code_schedules_figure_jobs_only(smoke_study, edited, expected):
-    touch(smoke_study / edited)
+    edit(smoke_study / edited)
     jobs = scheduled(smoke_study)
     assert expected <= set(jobs), jobs
     assert set(jobs) <= FIGURE_RULES, f"non-figure jobs scheduled after editing {edited}: {jobs}"
 
 
 def test_figures_rerender_then_report(smoke_study):
-    touch(smoke_study / "workflow/cathode_dem/plotting/common.py")
+    edit(smoke_study / "workflow/cathode_dem/plotting/common.py")
     snakemake(smoke_study, "--cores", "2", *SMOKE)
     assert scheduled(smoke_study) == {}
     report = smoke_study / "report.html"

@@ -376,34 +376,41 @@ def bar_panel(
     log: bool = False,
     relative: bool = True,
 ) -> None:
-    """Bars of one property per case; with ``relative``, bars are labelled relative to the first.
+    """Bars of one property per case, labelled relative to the first (``relative``).
 
+    Bars are labelled with their values instead when the first is zero or missing;
     ``log`` asks for a log axis, used when the values span more than a decade.
     """
     values = np.asarray(values, dtype=float)
     positions = np.arange(len(values))
     finite = np.isfinite(values)
     ax.bar(positions[finite], values[finite], color=np.asarray(colours)[finite], width=0.6)
-    for p in positions[~finite]:
-        ax.text(p, 0.02, "n/a", ha="center", va="bottom", transform=ax.get_xaxis_transform())
     ax.set_xticks(positions, list(names))
     ax.set_ylabel(ylabel)
     positive = values[finite][values[finite] > 0]
     if log and positive.size == finite.sum() > 1 and positive.max() > 10 * positive.min():
         ax.set_yscale("log")
-    ax.margins(y=0.15)
-    if relative and len(values) > 1 and np.isfinite(values[0]) and values[0] != 0:
-        for p, v in zip(positions, values, strict=True):
-            if np.isfinite(v):
-                ax.annotate(
-                    f"×{v / values[0]:.3g}" if p else "ref.",
-                    (p, v),
-                    xytext=(0, 1.5),
-                    textcoords="offset points",
-                    ha="center",
-                    va="bottom",
-                    fontsize=6,
-                )
+    else:
+        top = np.max(np.abs(values[finite]), initial=0.0)
+        if np.all(values[finite] >= 0):
+            ax.set_ylim(0.0, 1.18 * top if top > 0 else 1.0)
+    ratio = relative and len(values) > 1 and finite[0] and values[0] != 0
+    for p, v in zip(positions, values, strict=True):
+        if not np.isfinite(v):
+            text, y = "n/a", 0.0
+        elif ratio:
+            text, y = (f"×{v / values[0]:.3g}" if p else "ref."), v
+        else:
+            text, y = f"{v:.3g}", v
+        ax.annotate(
+            text,
+            (p, max(y, 0.0) if ax.get_yscale() == "linear" else y),
+            xytext=(0, 1.5),
+            textcoords="offset points",
+            ha="center",
+            va="bottom",
+            fontsize=6,
+        )
 
 
 def placeholder_figure(

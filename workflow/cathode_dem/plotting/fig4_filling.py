@@ -77,7 +77,7 @@ def render_filling_figure(
             notes.append(note)
     renders = common.crop_together(renders)
     ratios = [1.0] * n_views + [CURVE_WIDTH]
-    row = common.image_height(renders, 0.9 * DOUBLE_COLUMN / sum(ratios), 3.2) + 0.35
+    row = common.image_height(renders, 0.9 * DOUBLE_COLUMN / sum(ratios), 2.8) + 0.35
     fig = plt.figure(figsize=(DOUBLE_COLUMN, 0.4 + max(row * n, 2.4)), layout="constrained")
     grid = fig.add_gridspec(n, n_views + 1, width_ratios=ratios)
     letters = iter(string.ascii_lowercase)

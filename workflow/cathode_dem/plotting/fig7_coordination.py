@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -52,10 +53,12 @@ def render_coordination_figure(
         numbers, fraction = coordination_distribution(props)
         colour = common.case_colour(case["case"], names)
         mean = props.get("bc_coordination_number")
-        label = common.case_label(case, width=40)
+        label = common.case_label(case)
         if mean is not None:
-            label += f"\n(mean {float(mean):.2f})"
-            ax.axvline(float(mean), color=colour, linestyle="--", linewidth=0.9)
+            label += f"; mean {float(mean):.2f}"
+            ax.axvline(float(mean), color=colour, linestyle="--", linewidth=1.0, zorder=3)
+            ax.axvline(float(mean), color="white", linestyle="-", linewidth=2.2, zorder=2.9)
+        label = textwrap.fill(label, 52)
         ax.bar(
             numbers + (k - (n - 1) / 2) * width, fraction, width=width, color=colour, label=label
         )

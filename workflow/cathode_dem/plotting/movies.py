@@ -30,17 +30,17 @@ def _font(size: int) -> ImageFont.FreeTypeFont:
     return ImageFont.truetype(font_manager.findfont("DejaVu Sans"), size)
 
 
-def annotate(frame: np.ndarray, lines: Sequence[str]) -> Image.Image:
-    """The frame with a white strip of text lines on top."""
-    font = _font(16)
-    width = max(20, frame.shape[1] // 9)
-    lines = [part for line in lines for part in (textwrap.wrap(line, width) or [""])]
-    strip = 8 + 22 * len(lines)
-    image = Image.new("RGB", (frame.shape[1], frame.shape[0] + strip), "white")
-    image.paste(Image.fromarray(frame), (0, strip))
+def annotate(frame: np.ndarray, lines: Sequence[str], min_width: int = 480) -> Image.Image:
+    """The frame (centred, at least ``min_width`` wide) under a white strip of text lines."""
+    font = _font(15)
+    width = max(min_width, frame.shape[1])
+    lines = [part for line in lines for part in (textwrap.wrap(line, width // 9) or [""])]
+    strip = 8 + 21 * len(lines)
+    image = Image.new("RGB", (width, frame.shape[0] + strip), "white")
+    image.paste(Image.fromarray(frame), ((width - frame.shape[1]) // 2, strip))
     draw = ImageDraw.Draw(image)
     for k, line in enumerate(lines):
-        draw.text((8, 4 + 22 * k), line, fill="black", font=font)
+        draw.text((8, 4 + 21 * k), line, fill="black", font=font)
     return image
 
 
@@ -87,27 +87,43 @@ def render_filling_movie(
     write_gif([annotate(f, [title, n]) for f, n in zip(frames, notes, strict=True)], gif, frame_ms)
 
 
-def track_candidates(snapshots: PathLike, filament: dict) -> dict[str, int]:
-    """Id of the AM and of the BC particle to follow (farthest downstream, then earliest)."""
+def _corners(block: Sequence[float]) -> np.ndarray:
+    x0, x1, y0, y1, z0, z1 = block
+    return np.array([[x, y, z] for x in (x0, x1) for y in (y0, y1) for z in (z0, z1)])
+
+
+def track_candidates(snapshots: PathLike, geometry: dict) -> dict[str, int]:
+    """Id of the AM and of the BC particle to follow.
+
+    Candidates are particles first seen near the feed: upstream of the inlet
+    blocks' lowest point plus a quarter of the way from there to the die outlet
+    (not those placed in the filament at the start). Of these, the one that got
+    farthest along the filament axis wins, then the earliest seen.
+    """
+    filament = geometry["filament"]
     origin = np.asarray(filament["origin"], dtype=float)
     axis = np.asarray(filament["axis"], dtype=float)
     axis = axis / np.linalg.norm(axis)
-    best: dict[int, tuple[float, int]] = {}
+    blocks = [b["block"] for b in (geometry.get("inlets") or {}).values() if "block" in b]
+    feed = max(float(((_corners(b) - origin) @ axis).max()) for b in blocks) if blocks else 0.0
+    threshold = 0.75 * feed if feed < 0 else 0.0
+    first: dict[int, tuple[float, int]] = {}
+    reach: dict[int, float] = {}
     types: dict[int, int] = {}
     for index in range(snapshot_count(snapshots)):
         snap = read_snapshot(snapshots, index)
         s = (snap["x"] - origin) @ axis
         for pid, t, si in zip(snap["id"].tolist(), snap["type"].tolist(), s.tolist(), strict=True):
-            if pid not in best:
-                best[pid] = (si, index)
-                types[pid] = t
-            elif si > best[pid][0]:
-                best[pid] = (si, best[pid][1])
+            if pid not in first:
+                first[pid], reach[pid], types[pid] = (si, index), si, t
+            elif si > reach[pid]:
+                reach[pid] = si
     chosen = {}
     for name, type_id in common.TYPE_IDS.items():
         ids = [p for p, t in types.items() if t == type_id]
-        if ids:
-            chosen[name] = max(ids, key=lambda p: (best[p][0], -best[p][1], -p))
+        fed = [p for p in ids if first[p][0] <= threshold]
+        if fed or ids:
+            chosen[name] = max(fed or ids, key=lambda p: (reach[p], -first[p][1], -p))
     return chosen
 
 
@@ -121,7 +137,7 @@ def render_trajectory_movie(
 
     scene = common.load_scene(geometry_json)
     view = common.extruder_view(scene)
-    tracked = track_candidates(snapshots, read_json(geometry_json)["filament"])
+    tracked = track_candidates(snapshots, read_json(geometry_json))
     trails: dict[str, list[np.ndarray]] = {name: [] for name in tracked}
     frames, notes = [], []
     for index in range(snapshot_count(snapshots)):
