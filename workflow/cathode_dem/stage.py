@@ -27,6 +27,8 @@ def run(snakemake: Any, main: Callable[[Any], None]) -> None:
         handlers=handlers,
         force=True,
     )
+    for noisy in ("fontTools", "matplotlib", "PIL"):  # their INFO lines are not progress
+        logging.getLogger(noisy).setLevel(logging.WARNING)
     try:
         main(snakemake)
     except EXPECTED_ERRORS as err:
