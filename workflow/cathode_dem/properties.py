@@ -15,18 +15,25 @@ from scipy.optimize import brentq
 from cathode_dem import structure, transport, voxels
 from cathode_dem.io import read_json, write_text
 
-#: Parameters of :func:`compute_properties` and their defaults (justified in the docs).
+#: Parameters of :func:`compute_properties` and their defaults.
 DEFAULT_PARAMS = {
+    # 8 voxels per BC diameter (0.625 um; 16 per AM diameter): the finest grid whose
+    # two solves fit 2 min and 2 GB for a 60 um x 300 um filament on one core.
     "voxels_per_bc_diameter": 8.0,
-    "bc_diameter": 5e-6,
-    "solver_tolerance": 1e-8,
+    "bc_diameter": 5e-6,  # MODEL.md
+    "solver_tolerance": 1e-8,  # relative residual; flux error far below the voxel error
+    # Carbon-free LiFePO4 conducts ~1e-9 S/cm (Chung, Bloking, Chiang, Nat. Mater. 2002).
     "conductivity_am": 1e-7,
-    "conductivity_bc": 10.0,
+    # Percolated carbon-nanofibre/PP composites (~10 vol% CNF): order 1-10 S/m.
+    "conductivity_bc": 1.0,
+    # Gaps up to 2 % of r_i + r_j (0.1 um for BC-BC) count as contacts: above the
+    # round-off of dumped positions and the small separations of rebounding soft
+    # spheres, far below the next-neighbour shell (~ one diameter away).
     "contact_tolerance": 0.02,
-    "monte_carlo_points": 1_000_000,
+    "monte_carlo_points": 1_000_000,  # standard error ~5e-4 at porosity 0.4
     "seed": 0,
-    "resolution_study": None,
-    "resolution_tolerance": 0.05,
+    "resolution_study": None,  # e.g. [4, 6, 8]: adds the pore solves at 4 and 6
+    "resolution_tolerance": 0.05,  # relative tau error accepted by coarsest_resolution
 }
 
 UNITS = {
@@ -109,17 +116,22 @@ def resolution_study(
     bc_diameter: float = DEFAULT_PARAMS["bc_diameter"],
     solver_tolerance: float = DEFAULT_PARAMS["solver_tolerance"],
     assumed_order: float = 1.0,
+    precomputed: dict[float, dict] | None = None,
 ) -> dict:
     """Tortuosity factor at 2-3 resolutions (voxels per BC diameter), Richardson-extrapolated.
 
     ``assumed_order`` (used with two resolutions) is 1: the staircase boundaries
     of voxelised spheres and the pore throats they narrow give first-order errors.
+    ``precomputed`` maps a resolution to its :func:`transport.pore_diffusivity`
+    result, which is then reused instead of solved again.
     """
     res = sorted(float(r) for r in resolutions)
     taus, diffusivities = [], []
     for n in res:
-        grid = voxels.voxelize(particles, cylinder, n, bc_diameter)
-        pore = transport.pore_diffusivity(grid.labels, grid.voxel_size, solver_tolerance)
+        pore = (precomputed or {}).get(n)
+        if pore is None:
+            grid = voxels.voxelize(particles, cylinder, n, bc_diameter)
+            pore = transport.pore_diffusivity(grid.labels, grid.voxel_size, solver_tolerance)
         taus.append(pore["tortuosity_factor"])
         diffusivities.append(pore["effective_diffusivity"])
     out = {
@@ -218,7 +230,12 @@ def compute_properties(section: dict, cylinder: dict, params: dict) -> dict:
     }
     if p["resolution_study"]:
         study = resolution_study(
-            section, cylinder, p["resolution_study"], p["bc_diameter"], p["solver_tolerance"]
+            section,
+            cylinder,
+            p["resolution_study"],
+            p["bc_diameter"],
+            p["solver_tolerance"],
+            precomputed={float(p["voxels_per_bc_diameter"]): pore},
         )
         study["coarsest_within_tolerance"] = coarsest_resolution(study, p["resolution_tolerance"])
         out["resolution_study"] = study

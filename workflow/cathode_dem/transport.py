@@ -6,11 +6,12 @@ non-conducting phases and the cylinder wall carry no flux). Potential 1 and 0 ar
 imposed on the outer faces of the first and last layers through a half-cell
 conductance ``2 s``. Only cells of face-connected clusters touching both ends
 enter the system (dead ends and islands carry no flux and would make it
-singular). The SPD system is Jacobi-scaled and solved by conjugate gradients
-preconditioned with pyamg smoothed-aggregation AMG whose near-null space is the
-scaled constant ``sqrt(diag)`` (with the default constant, contrasts of 1e8 cost
-hundreds of iterations instead of ~20). CG stops on the relative residual of the
-unscaled system, ``||b - A x|| / ||b||``.
+singular). The SPD system is solved by conjugate gradients preconditioned with
+one V-cycle of classical (Ruge-Stuben) AMG from pyamg, symmetric Gauss-Seidel
+smoothing. Its strength of connection and smoother are invariant to diagonal
+(Jacobi) scaling, so conductivity contrasts up to 1e9 cost no more iterations
+(about 17-35 on the filament images, measured; smoothed aggregation needed 16
+to 190 depending on the contrast). CG stops on ``||b - A x|| / ||b|| <= tol``.
 """
 
 from __future__ import annotations
@@ -25,8 +26,7 @@ from scipy import ndimage
 from cathode_dem.voxels import AM, BC, OUTSIDE, PORE
 
 METHOD = (
-    "PCG, Jacobi-scaled, preconditioned by one pyamg smoothed-aggregation V-cycle "
-    "(evolution strength, near-null space sqrt(diag)), float64"
+    "PCG, preconditioned by one pyamg Ruge-Stuben AMG V-cycle (symmetric Gauss-Seidel), float64"
 )
 
 
@@ -94,11 +94,11 @@ def _assemble(sigma: np.ndarray, mask: np.ndarray) -> tuple[sp.csr_matrix, np.nd
     return matrix, rhs, (inlet, g_in, outlet, g_out)
 
 
-def _pcg(matrix, rhs, preconditioner, norm_weights, tol, maxiter):
-    """Preconditioned CG; stop when ``||norm_weights * r|| <= tol ||norm_weights * rhs||``."""
+def _pcg(matrix, rhs, preconditioner, tol, maxiter):
+    """Preconditioned CG from zero; stop when ``||r|| <= tol ||rhs||`` (recursive residual)."""
     x = np.zeros_like(rhs)
     r = rhs.copy()
-    target = tol * np.linalg.norm(norm_weights * rhs)
+    target = tol * np.linalg.norm(rhs)
     z = preconditioner @ r
     p = z.copy()
     rz = r @ z
@@ -107,7 +107,7 @@ def _pcg(matrix, rhs, preconditioner, norm_weights, tol, maxiter):
         alpha = rz / (p @ q)
         x += alpha * p
         r -= alpha * q
-        if np.linalg.norm(norm_weights * r) <= target:
+        if np.linalg.norm(r) <= target:
             return x, iteration
         z = preconditioner @ r
         rz_new = r @ z
@@ -146,15 +146,11 @@ def effective_conductivity(
         )
     scale = sigma[mask].max()
     matrix, rhs, (inlet, g_in, outlet, g_out) = _assemble(sigma / scale, mask)
-    d = 1.0 / np.sqrt(matrix.diagonal())
-    scaling = sp.diags_array(d, format="csr")
-    scaled = (scaling @ matrix @ scaling).tocsr()
-    # Near-null space of the scaled operator: D^(1/2) times the constant.
-    amg = pyamg.smoothed_aggregation_solver(
-        scaled, B=(1.0 / d)[:, None], symmetry="hermitian", strength="evolution", max_coarse=500
+    smoother = ("gauss_seidel", {"sweep": "symmetric"})
+    amg = pyamg.ruge_stuben_solver(
+        matrix, presmoother=smoother, postsmoother=smoother, max_coarse=500
     )
-    y, iterations = _pcg(scaled, d * rhs, amg.aspreconditioner(cycle="V"), 1.0 / d, tol, maxiter)
-    phi = d * y
+    phi, iterations = _pcg(matrix, rhs, amg.aspreconditioner(cycle="V"), tol, maxiter)
     residual = float(np.linalg.norm(rhs - matrix @ phi) / np.linalg.norm(rhs))
     flux_in = float(g_in @ (1.0 - phi[inlet]))
     flux_out = float(g_out @ phi[outlet])
