@@ -8,10 +8,12 @@ conductance ``2 s``. Only cells of face-connected clusters touching both ends
 enter the system (dead ends and islands carry no flux and would make it
 singular). The SPD system is solved by conjugate gradients preconditioned with
 one V-cycle of classical (Ruge-Stuben) AMG from pyamg, symmetric Gauss-Seidel
-smoothing. Its strength of connection and smoother are invariant to diagonal
-(Jacobi) scaling, so conductivity contrasts up to 1e9 cost no more iterations
-(about 17-35 on the filament images, measured; smoothed aggregation needed 16
-to 190 depending on the contrast). CG stops on ``||b - A x|| / ||b|| <= tol``.
+smoothing. Classical strength (relative to a row's largest coupling) and
+Gauss-Seidel do not see the absolute conductivity of a region, so contrasts up
+to 1e9 cost no extra iterations (17-35 on filament images, measured; smoothed
+aggregation, even Jacobi-scaled, needed 16 to 190 depending on the contrast).
+CG stops on ``||b - A x|| / ||b|| <= tol``; float64 limits the accuracy to
+about machine epsilon times the contrast.
 """
 
 from __future__ import annotations
