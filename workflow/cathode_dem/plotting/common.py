@@ -292,12 +292,51 @@ def make_plotter(size: tuple[int, int]):
     return plotter
 
 
-def set_camera(plotter, view: View) -> None:
-    """Point the camera as ``view`` says and fit its bounds (or the scene's)."""
-    plotter.view_vector([-c for c in view.direction], viewup=list(view.up), render=False)
-    plotter.reset_camera(render=False, bounds=view.bounds)
-    if view.zoom != 1.0:
+def _fit(view: View, size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Focal point, unit direction and up, and the parallel scale that fits ``view.bounds``."""
+    d = _normal(view.direction)
+    up = np.asarray(view.up, dtype=float)
+    up = _normal(up - up.dot(d) * d)
+    right = np.cross(d, up)
+    b = np.asarray(view.bounds, dtype=float)
+    corners = np.array([[x, y, z] for x in b[0:2] for y in b[2:4] for z in b[4:6]])
+    focal = 0.5 * (corners.min(axis=0) + corners.max(axis=0))
+    half_h = np.abs((corners - focal) @ up).max()
+    half_w = np.abs((corners - focal) @ right).max()
+    scale = 1.02 * max(half_h, half_w * size[1] / size[0]) / view.zoom
+    return focal, d, up, scale
+
+
+def pixels_per_metre(view: View, size: tuple[int, int]) -> float | None:
+    """Image pixels per metre of a render of ``view`` at ``size`` (None without bounds)."""
+    if view.bounds is None:
+        return None
+    return size[1] / (2.0 * _fit(view, size)[3])
+
+
+def set_camera(plotter, view: View, size: tuple[int, int]) -> None:
+    """Parallel projection along ``view.direction``, fitted to its bounds (or the scene's)."""
+    if view.bounds is None:
+        plotter.view_vector([-c for c in view.direction], viewup=list(view.up), render=False)
+        plotter.reset_camera(render=False)
         plotter.camera.zoom(view.zoom)
+        return
+    focal, d, up, scale = _fit(view, size)
+    b = np.asarray(view.bounds, dtype=float)
+    distance = 4.0 * float(np.linalg.norm(b[1::2] - b[0::2])) + 1e-12
+    camera = plotter.camera
+    camera.focal_point = tuple(focal)
+    camera.position = tuple(focal - d * distance)
+    camera.up = tuple(up)
+    camera.parallel_projection = True
+    camera.parallel_scale = scale
+    plotter.renderer.ResetCameraClippingRange()
+
+
+def nice_length(target: float) -> float:
+    """The largest of 1, 2, 5 x 10^k not above ``target`` (a scale-bar length)."""
+    exponent = 10.0 ** np.floor(np.log10(target))
+    return max(m * exponent for m in (1.0, 2.0, 5.0) if m * exponent <= target)
 
 
 def screenshot(plotter, crop: bool = True) -> np.ndarray:
@@ -335,7 +374,7 @@ def render_particles(
     add_scene(plotter, scene, screw_angles, housing_opacity)
     if len(np.asarray(x).reshape(-1, 3)):
         _add_particles(plotter, x, types, radius)
-    set_camera(plotter, view)
+    set_camera(plotter, view, size)
     return screenshot(plotter, crop)
 
 
@@ -349,22 +388,34 @@ def image_height(images: Sequence[np.ndarray], width: float, limit: float) -> fl
 
 
 def image_panel(
-    ax: plt.Axes, image: np.ndarray, title: str | None = None, letter: str | None = None
+    ax: plt.Axes,
+    image: np.ndarray,
+    title: str | None = None,
+    letter: str | None = None,
+    px_per_m: float | None = None,
+    bar_fraction: float = 0.3,
+    show_bar: bool = True,
 ) -> None:
-    """Show a rendered image without axes; the title above starts with the panel letter."""
+    """Show a render without axes: title with panel letter above, scale bar in a strip below.
+
+    With ``show_bar=False`` the strip stays (panels keep one size) but is left empty.
+    """
+    strip = 0
+    if px_per_m:
+        strip = max(int(0.09 * image.shape[0]), int(0.12 * image.shape[1]), 24)
+        image = np.concatenate([image, np.full((strip, *image.shape[1:]), 255, image.dtype)])
     ax.imshow(image, interpolation="antialiased")
     ax.set_axis_off()
     head = " ".join(p for p in (f"({letter})" if letter else None, title) if p)
     if head:
         ax.set_title(head)
-
-
-def scale_bar(ax: plt.Axes, length_px: float, label: str) -> None:
-    """A horizontal scale bar in the lower left corner of an image panel."""
-    h, _w = ax.images[0].get_array().shape[:2]
-    x0, y0 = 0.04 * h, 0.95 * h
-    ax.plot([x0, x0 + length_px], [y0, y0], color="black", linewidth=1.5, solid_capstyle="butt")
-    ax.text(x0 + length_px / 2, y0 - 0.02 * h, label, ha="center", va="bottom", fontsize=7)
+    if px_per_m and show_bar:
+        h, w = image.shape[:2]
+        length = nice_length(bar_fraction * w / px_per_m)
+        px = length * px_per_m
+        x1, y = w - 2, h - 0.4 * strip
+        ax.plot([x1 - px, x1], [y, y], color="black", linewidth=1.5, solid_capstyle="butt")
+        ax.text(x1 - px - 0.02 * w, y, f"{length * 1e6:g} µm", ha="right", va="center", fontsize=7)
 
 
 def bar_panel(
@@ -409,7 +460,7 @@ def bar_panel(
             textcoords="offset points",
             ha="center",
             va="bottom",
-            fontsize=6,
+            fontsize=7,
         )
 
 

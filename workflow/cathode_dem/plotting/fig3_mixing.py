@@ -18,6 +18,7 @@ from cathode_dem.snapshots import read_snapshot
 PathLike = str | os.PathLike[str]
 LETTERS = string.ascii_lowercase
 RDF_HEIGHT = 1.7  # inches
+RENDER_SIZE = (1000, 1200)  # pixels of one 3D view before cropping
 
 
 def render_mixing_figure(
@@ -45,7 +46,13 @@ def render_mixing_figure(
         snap = read_snapshot(snap_path, index)
         images.append(
             common.render_particles(
-                snap["x"], snap["type"], snap["radius"], view, scene, snap.get("screw_angles")
+                snap["x"],
+                snap["type"],
+                snap["radius"],
+                view,
+                scene,
+                snap.get("screw_angles"),
+                size=RENDER_SIZE,
             )
         )
         rdfs.append(rdf)
@@ -62,7 +69,13 @@ def render_mixing_figure(
     )
     rdf_axes = axes[1]
     for k, (case, rdf) in enumerate(zip(cases, rdfs, strict=True)):
-        common.image_panel(axes[0, k], images[k], common.case_label(case, width=34), LETTERS[k])
+        common.image_panel(
+            axes[0, k],
+            images[k],
+            common.case_label(case, width=34),
+            LETTERS[k],
+            px_per_m=common.pixels_per_metre(view, RENDER_SIZE),
+        )
         axes[0, k].text(
             0.5,
             -0.01,

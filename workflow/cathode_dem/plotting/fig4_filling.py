@@ -21,6 +21,7 @@ from cathode_dem.plotting.style import DOUBLE_COLUMN, save_figure, use_style
 from cathode_dem.snapshots import read_snapshot
 
 PathLike = str | os.PathLike[str]
+RENDER_SIZE = (700, 900)  # pixels of one 3D view before cropping
 CURVE_WIDTH = 1.6  # width of the fill-curve column relative to one view
 
 
@@ -68,7 +69,7 @@ def render_filling_figure(
                     view,
                     scene,
                     snap.get("screw_angles"),
-                    size=(700, 800),
+                    size=RENDER_SIZE,
                 )
             )
             note = f"{float(snap['time']) * 1e3:.3g} ms"
@@ -76,6 +77,7 @@ def render_filling_figure(
                 note += f", fill {100 * fill[index]:.0f} %"
             notes.append(note)
     renders = common.crop_together(renders)
+    px_per_m = common.pixels_per_metre(view, RENDER_SIZE)
     ratios = [1.0] * n_views + [CURVE_WIDTH]
     row = common.image_height(renders, 0.9 * DOUBLE_COLUMN / sum(ratios), 2.8) + 0.35
     fig = plt.figure(figsize=(DOUBLE_COLUMN, 0.4 + max(row * n, 2.4)), layout="constrained")
@@ -87,7 +89,15 @@ def render_filling_figure(
         for col in range(n_views):
             ax = fig.add_subplot(grid[row, col])
             k = row * n_views + col
-            common.image_panel(ax, renders[k], notes[k], next(letters))
+            common.image_panel(
+                ax,
+                renders[k],
+                notes[k],
+                next(letters),
+                px_per_m=px_per_m,
+                bar_fraction=0.45,
+                show_bar=(row, col) == (n - 1, n_views - 1),
+            )
             if col == 0:
                 ax.text(
                     -0.06,

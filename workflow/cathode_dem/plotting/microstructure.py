@@ -22,6 +22,7 @@ from cathode_dem.plotting.style import DOUBLE_COLUMN, save_figure, use_style
 from cathode_dem.section import local_coordinates, read_section_h5
 
 PathLike = str | os.PathLike[str]
+RENDER_SIZE = (1400, 700)  # pixels of one 3D view before cropping
 
 
 def cut_open(section: dict, cylinder: dict) -> np.ndarray:
@@ -54,7 +55,7 @@ def render_microstructure_figure(
         keep = cut_open(sec, sec["cylinder"])
         renders.append(
             common.render_particles(
-                sec["x"][keep], sec["types"][keep], sec["radius"][keep], view, size=(1400, 700)
+                sec["x"][keep], sec["types"][keep], sec["radius"][keep], view, size=RENDER_SIZE
             )
         )
     renders = common.crop_together(renders)
@@ -68,7 +69,14 @@ def render_microstructure_figure(
         ax = fig.add_subplot(left[k])
         n_am = int(np.sum(sec["types"] == common.TYPE_IDS["AM"]))
         n_bc = int(np.sum(sec["types"] == common.TYPE_IDS["BC"]))
-        common.image_panel(ax, renders[k], common.case_label(case, width=55), next(letters))
+        common.image_panel(
+            ax,
+            renders[k],
+            common.case_label(case, width=55),
+            next(letters),
+            px_per_m=common.pixels_per_metre(view, RENDER_SIZE),
+            bar_fraction=0.2,
+        )
         ax.text(
             0.5,
             -0.02,

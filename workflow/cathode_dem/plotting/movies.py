@@ -167,7 +167,7 @@ def render_trajectory_movie(
             if len(trails[name]) >= 2:
                 line = pv.lines_from_points(np.asarray(trails[name]))
                 plotter.add_mesh(line, color=TYPE_COLOURS[name], line_width=3)
-        common.set_camera(plotter, view)
+        common.set_camera(plotter, view, FRAME_SIZE)
         frames.append(common.screenshot(plotter, crop=False))
         notes.append(f"t = {float(snap['time']) * 1e3:.2f} ms   " + ",  ".join(status))
     frames = common.crop_together(frames)
