@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cathode_dem.plotting import common, targets
+from cathode_dem.plotting import common, fig3_mixing, fig4_filling, microstructure, targets
 from cathode_dem.plotting.fig3_mixing import render_mixing_figure
 from cathode_dem.plotting.fig4_filling import render_filling_figure, view_times
 from cathode_dem.plotting.fig7_coordination import (
@@ -22,6 +22,14 @@ from PIL import Image
 
 CASES = {c["case"]: c for c in SYNTHETIC_CASES}
 NAMES = list(CASES)
+
+
+@pytest.fixture(autouse=True)
+def small_renders(monkeypatch):
+    """Small 3D renders without supersampling keep these tests fast."""
+    monkeypatch.setattr(common, "SUPERSAMPLE", 1)
+    for module in (fig3_mixing, fig4_filling, microstructure):
+        monkeypatch.setattr(module, "RENDER_SIZE", (300, 300))
 
 
 @pytest.fixture(scope="module")

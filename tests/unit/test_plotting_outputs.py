@@ -5,10 +5,17 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from cathode_dem.plotting import movies, tables
+from cathode_dem.plotting import common, movies, tables
 from cathode_dem.plotting.synthetic import SYNTHETIC_CASES, write_synthetic_study
 from cathode_dem.snapshots import read_snapshot, snapshot_count
 from PIL import Image
+
+
+@pytest.fixture(autouse=True)
+def small_frames(monkeypatch):
+    """Small frames without supersampling keep these tests fast."""
+    monkeypatch.setattr(common, "SUPERSAMPLE", 1)
+    monkeypatch.setattr(movies, "FRAME_SIZE", (200, 300))
 
 
 @pytest.fixture(scope="module")
