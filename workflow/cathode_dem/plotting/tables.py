@@ -134,6 +134,8 @@ RUN_COLUMNS = (
     ("Wall time (s)", lambda r: r.get("wall_time")),
     ("Time step (s)", lambda r: r.get("time_step")),
     ("Δt / t_Rayleigh (–)", lambda r: r.get("time_step_over_rayleigh_time")),
+    ("AM prefilled", lambda r: _get(r, "particles", "prefilled", "AM")),
+    ("BC prefilled", lambda r: _get(r, "particles", "prefilled", "BC")),
     ("AM fed", lambda r: _get(r, "particles", "fed", "AM")),
     ("BC fed", lambda r: _get(r, "particles", "fed", "BC")),
     ("AM out", lambda r: _get(r, "particles", "out", "AM")),
