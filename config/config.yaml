@@ -140,7 +140,9 @@ simulation:
   thermo_per_segment: 5
   max_time: 0.18  # simulated time limit per case
   mpi_ranks: 1  # measured: 2 ranks are slower than 1 on a 2-vCPU machine
-  neighbor_skin_bc_diameters: 0.25
+  # Measured: a skin of one BC diameter halves the cost of these sparse, fast feeds
+  # (neighbour lists rebuilt 3x less often) against 0.25.
+  neighbor_skin_bc_diameters: 1.0
   lost_fraction_limit: 0.02  # fail a case losing more than this through walls
   snapshot_every_segments: 1
 

@@ -56,8 +56,9 @@ def final_rdfs(snap: dict, am_diameter: float, n_bins: int, seed: int) -> dict:
     """Partial RDFs of the final snapshot up to three AM diameters."""
     x, types = snap["x"], snap["type"]
     r_edges = np.linspace(0.05 * am_diameter, 3.0 * am_diameter, n_bins + 1)
-    reference = occupied_domain_points(x, am_diameter, min(100000, max(20000, 2 * len(x))), seed)
-    rdf = structure.partial_rdfs(x, types, r_edges, reference)
+    n_ref = min(100000, max(20000, 2 * len(x)))
+    reference = occupied_domain_points(x, am_diameter, n_ref, seed)
+    rdf = structure.partial_rdfs(x, types, r_edges, reference, reference_centres=n_ref // 10)
     return {
         "time": float(snap["time"]),
         "r": rdf["r"].tolist(),
