@@ -99,13 +99,15 @@ cohesion:
 
 reductions:
   # Young's moduli of all materials are divided by this (the study: 1000).
-  # 1e7 gives a 100x larger time step than the study's; CED follows (see cohesion).
-  stiffness_divisor: 1.0e+7
+  # 1e6 gives a 32x larger time step than the study's; CED follows (see cohesion).
+  # 1e7 was tried: impact overlaps of BC reached a third of its radius (measured
+  # maximum 1.5 R*), too soft to call a solid.
+  stiffness_divisor: 1.0e+6
   # Densities are multiplied by this (1 = physical). Raising it lengthens the
   # time step as sqrt(factor) but raises inertial stresses by the same factor.
   density_factor: 1.0
   notes: >-
-    Stiffness divided by 1e7 (the study: 1e3) with CED scaled alike; screws
+    Stiffness divided by 1e6 (the study: 1e3) with CED scaled alike; screws
     cut to the 10 % nearest the die (1.3 flight turns); starve-fed; die and
     filament prefilled; 0.18 s of simulated time (1.5 revolutions at 500 rpm).
 
