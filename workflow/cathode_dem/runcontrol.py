@@ -12,10 +12,12 @@ reused (a fingerprint in ``progress.json`` guards this).
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 import logging
 import math
+import os
 import shutil
 import signal
 import subprocess
@@ -167,6 +169,7 @@ class CaseRun:
         self.launcher = launcher
         self.progress_path = self.workdir / "progress.json"
         self._child: subprocess.Popen | None = None
+        self._parent = os.getppid()
 
     # -- set-up and resume -------------------------------------------------
     def prepare(self) -> dict:
@@ -235,8 +238,7 @@ class CaseRun:
             self._child = subprocess.Popen(
                 cmd, cwd=self.workdir, stdout=screen, stderr=subprocess.STDOUT
             )
-            code = self._child.wait()
-            self._child = None
+            code = self._wait_for_child()
         wall = time.monotonic() - start
         log_text = _read(self.workdir / log_file)
         screen_text = _read(screen_file)
@@ -284,8 +286,40 @@ class CaseRun:
         return result
 
     # -- the whole case ----------------------------------------------------
+    def _wait_for_child(self) -> int:
+        """Wait for LIGGGHTS; if snakemake died (we were orphaned), stop it and exit."""
+        while True:
+            try:
+                code = self._child.wait(timeout=1.0)
+                self._child = None
+                return code
+            except subprocess.TimeoutExpired:
+                if os.getppid() != self._parent:
+                    self._child.kill()
+                    self._child.wait()
+                    raise SystemExit(
+                        "the workflow that started this run is gone; stopping"
+                    ) from None
+
+    def _lock(self):
+        """Hold an exclusive lock on the work folder: one driver per case at a time."""
+        self.workdir.mkdir(parents=True, exist_ok=True)
+        handle = open(self.workdir / ".lock", "w")  # noqa: SIM115 (held for the run)
+        deadline = time.monotonic() + 30.0
+        while True:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                return handle
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    raise SimulationError(
+                        f"{self.workdir} is in use by another run of case {self.plan['case']}"
+                    ) from None
+                time.sleep(0.5)
+
     def run(self) -> dict:
         """Run segments until steady state or the time limit; return the progress record."""
+        self._lock_handle = self._lock()
         progress = self.prepare()
         plan = self.plan
         seg_time = plan["segment_steps"] * plan["dt"]
