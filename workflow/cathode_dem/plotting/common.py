@@ -23,8 +23,12 @@ from cathode_dem.plotting.style import SINGLE_COLUMN, TYPE_COLOURS, save_figure,
 
 #: LIGGGHTS atom types of the two powders.
 TYPE_IDS = {"AM": 1, "BC": 2}
-#: Colours of cases (Okabe-Ito, without the AM and BC colours so no case looks like a type).
-CASE_PALETTE = ("#009E73", "#CC79A7", "#56B4E9", "#D55E00", "#000000", "#F0E442")
+#: Colours of cases (Okabe-Ito and Tol, colour-blind safe, never the AM or BC colour).
+CASE_PALETTE = ("#009E73", "#CC79A7", "#56B4E9", "#D55E00", "#882255", "#999933")
+#: Line styles, markers and hatches of the cases within one figure (distinct without colour).
+CASE_LINESTYLES = ("-", "--", ":", "-.")
+CASE_MARKERS = ("o", "s", "^", "D", "v", "P")
+CASE_HATCHES = ("", "//", "..", "xx", "\\\\", "++")
 #: Partial RDF pairs: colour and line style (distinct without colour, too).
 PAIR_STYLES = {
     "AM-AM": {"color": TYPE_COLOURS["AM"], "linestyle": "-"},
@@ -435,7 +439,18 @@ def bar_panel(
     values = np.asarray(values, dtype=float)
     positions = np.arange(len(values))
     finite = np.isfinite(values)
-    ax.bar(positions[finite], values[finite], color=np.asarray(colours)[finite], width=0.6)
+    hatches = [CASE_HATCHES[k % len(CASE_HATCHES)] for k in range(len(values))]
+    for p in positions[finite]:
+        ax.bar(
+            p,
+            values[p],
+            color=colours[p],
+            hatch=hatches[p],
+            edgecolor="white",
+            width=0.6,
+            linewidth=0,
+            hatch_linewidth=0.6,
+        )
     ax.set_xticks(positions, list(names))
     ax.set_ylabel(ylabel)
     positive = values[finite][values[finite] > 0]

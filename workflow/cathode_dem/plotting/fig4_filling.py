@@ -110,16 +110,25 @@ def render_filling_figure(
                 )
         t_curve = np.array([s["time"] for s in structure["snapshots"]], dtype=float) * 1e3
         f_curve = np.array([s["fill_fraction"] for s in structure["snapshots"]], dtype=float)
-        curve_ax.plot(t_curve, 100 * f_curve, color=colour, label=case["case"], marker=".")
+        marker = common.CASE_MARKERS[row % len(common.CASE_MARKERS)]
+        curve_ax.plot(
+            t_curve,
+            100 * f_curve,
+            color=colour,
+            label=case["case"],
+            linestyle=common.CASE_LINESTYLES[row % len(common.CASE_LINESTYLES)],
+            marker=marker,
+            markersize=2.5,
+        )
         marks = [common.nearest_index(t_curve / 1e3, t) for t in shown]
         curve_ax.plot(
             t_curve[marks],
             100 * f_curve[marks],
             linestyle="none",
-            marker="o",
+            marker=marker,
             markerfacecolor="none",
             color=colour,
-            markersize=6,
+            markersize=7,
         )
     curve_ax.set_xlabel("Simulated time (ms)")
     curve_ax.set_ylabel("Fill level of the extruder (%)")

@@ -56,11 +56,20 @@ def render_coordination_figure(
         label = common.case_label(case)
         if mean is not None:
             label += f"; mean {float(mean):.2f}"
-            ax.axvline(float(mean), color=colour, linestyle="--", linewidth=1.0, zorder=3)
+            style = common.CASE_LINESTYLES[(k + 1) % len(common.CASE_LINESTYLES)]
+            ax.axvline(float(mean), color=colour, linestyle=style, linewidth=1.0, zorder=3)
             ax.axvline(float(mean), color="white", linestyle="-", linewidth=2.2, zorder=2.9)
         label = textwrap.fill(label, 52)
         ax.bar(
-            numbers + (k - (n - 1) / 2) * width, fraction, width=width, color=colour, label=label
+            numbers + (k - (n - 1) / 2) * width,
+            fraction,
+            width=width,
+            color=colour,
+            hatch=common.CASE_HATCHES[k % len(common.CASE_HATCHES)],
+            edgecolor="white",
+            linewidth=0,
+            hatch_linewidth=0.6,
+            label=label,
         )
     ax.set_xlabel("BC-BC coordination number (–)")
     ax.set_ylabel("Fraction of BC particles (–)")
