@@ -1,9 +1,8 @@
-"""DEM study of conical twin-screw extrusion of dry Li-ion cathode paste.
-
-Stages: geometry -> case matrix -> deck -> simulate (LIGGGHTS) -> section ->
-properties and structure -> figures. Run `snakemake --cores 2` for the default
-study; presets: `--configfile config/smoke.yaml` or `config/paper.yaml`.
-"""
+# DEM study of conical twin-screw extrusion of dry Li-ion cathode paste.
+#
+# Stages: geometry -> case matrix -> deck -> simulate (LIGGGHTS) -> section ->
+# properties and structure -> figures. Run `snakemake --cores 2` for the default
+# study; presets: `--configfile config/smoke.yaml` or `config/paper.yaml`.
 
 import sys
 
@@ -25,6 +24,6 @@ include: "rules/figures.smk"
 
 
 rule all:
+    default_target: True
     input:
         study_outputs(),
-    default_target: True

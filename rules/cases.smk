@@ -4,9 +4,11 @@ rule case_matrix:
         cases=config["cases"],
     output:
         cases=f"{RESULTS}/cases.tsv",
-    params:
-        cases=CASES,
     log:
         f"{LOGS}/case_matrix.log",
+    conda:
+        ENV
+    params:
+        cases=CASES,
     script:
         "../workflow/scripts/case_matrix.py"

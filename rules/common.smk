@@ -1,5 +1,6 @@
 # Validation of config and case matrix (before any job), and path helpers.
 from cathode_dem.config import ConfigError, validate
+from cathode_dem.runplan import PLAN_CONFIG_KEYS
 
 try:
     CASES = validate(config)
@@ -13,6 +14,8 @@ STUDY = config["study"]["name"]
 RESULTS = f"results/{STUDY}"
 LOGS = f"{RESULTS}/logs"
 BENCH = f"{RESULTS}/benchmarks"
+# The software of every rule, for `--sdm conda` on clusters (local runs use .venv).
+ENV = "../envs/cathode-dem.yaml"
 
 
 wildcard_constraints:
@@ -39,3 +42,10 @@ def study_outputs():
     outputs += expand(f"{RESULTS}/sim/{{case}}/run.json", case=CASE_NAMES)
     outputs += expand(f"{RESULTS}/structure/{{case}}.json", case=CASE_NAMES)
     return outputs
+
+
+def plan_config():
+    """The config sections the run plan reads (study: only its name and seed)."""
+    out = {k: config[k] for k in PLAN_CONFIG_KEYS}
+    out["study"] = {k: config["study"][k] for k in ("name", "seed")}
+    return out

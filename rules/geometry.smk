@@ -4,11 +4,13 @@ rule geometry:
         lab=config["geometry"]["lab_parameters"],
     output:
         geometry=f"{RESULTS}/geometry/geometry.json",
-    params:
-        geometry=config["geometry"],
     log:
         f"{LOGS}/geometry.log",
     benchmark:
         f"{BENCH}/geometry.tsv"
+    conda:
+        ENV
+    params:
+        geometry=config["geometry"],
     script:
         "../workflow/scripts/geometry.py"

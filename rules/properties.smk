@@ -5,17 +5,19 @@ rule properties:
         geometry=rules.geometry.output.geometry,
     output:
         properties=f"{RESULTS}/properties/{{case}}.json",
-    params:
-        properties=config["properties"],
-        bc_diameter=config["materials"]["BC"]["diameter"],
-        seed=config["study"]["seed"],
-    threads: 2
-    resources:
-        mem_mb=4000,
     log:
         f"{LOGS}/properties/{{case}}.log",
     benchmark:
         f"{BENCH}/properties/{{case}}.tsv"
+    conda:
+        ENV
+    threads: 2
+    resources:
+        mem_mb=4000,
+    params:
+        properties=config["properties"],
+        bc_diameter=config["materials"]["BC"]["diameter"],
+        seed=config["study"]["seed"],
     script:
         "../workflow/scripts/properties.py"
 
@@ -26,10 +28,12 @@ rule properties_table:
         properties=expand(f"{RESULTS}/properties/{{case}}.json", case=CASE_NAMES),
     output:
         table=f"{RESULTS}/properties.tsv",
-    params:
-        cases=CASE_NAMES,
     log:
         f"{LOGS}/properties_table.log",
+    conda:
+        ENV
+    params:
+        cases=CASE_NAMES,
     script:
         "../workflow/scripts/properties_table.py"
 
@@ -41,13 +45,15 @@ rule structure:
         geometry=rules.geometry.output.geometry,
     output:
         structure=f"{RESULTS}/structure/{{case}}.json",
-    params:
-        am_diameter=config["materials"]["AM"]["diameter"],
-        rdf_bins=60,
-        seed=config["study"]["seed"],
     log:
         f"{LOGS}/structure/{{case}}.log",
     benchmark:
         f"{BENCH}/structure/{{case}}.tsv"
+    conda:
+        ENV
+    params:
+        am_diameter=config["materials"]["AM"]["diameter"],
+        rdf_bins=60,
+        seed=config["study"]["seed"],
     script:
         "../workflow/scripts/structure.py"

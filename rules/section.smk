@@ -6,9 +6,12 @@ rule section:
     output:
         section=f"{RESULTS}/section/{{case}}.h5",
         vtk=f"{RESULTS}/section/{{case}}.vtp",
-    params:
-        end_margin=config["section"]["end_margin_diameters"] * config["materials"]["AM"]["diameter"],
     log:
         f"{LOGS}/section/{{case}}.log",
+    conda:
+        ENV
+    params:
+        end_margin=config["section"]["end_margin_diameters"]
+        * config["materials"]["AM"]["diameter"],
     script:
         "../workflow/scripts/section.py"

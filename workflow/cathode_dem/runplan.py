@@ -13,6 +13,18 @@ import math
 from cathode_dem import materials as mat
 
 FEEDING_STRATEGIES = ("premix", "sequential", "side_by_side")
+#: Config sections the plan reads; a change elsewhere never reruns a simulation.
+PLAN_CONFIG_KEYS = (
+    "study",
+    "formulation",
+    "materials",
+    "contact",
+    "cohesion",
+    "reductions",
+    "feed",
+    "simulation",
+    "steady_state",
+)
 
 
 def _seed(base: int, offset: int) -> int:
@@ -290,3 +302,15 @@ def estimate_cost(plan: dict, particle_steps_per_second: float = 2.0e6) -> dict:
         "runtime_minutes": max(10, math.ceil(1.5 * seconds / 60.0) + 5),
         "mem_mb": max(1000, math.ceil(500 + 2e-3 * particles) * ranks),
     }
+
+
+def cluster_request(plan_path: str, attempt: int) -> dict:
+    """Runtime (minutes) and memory (MB) of the simulate job, growing with the retry attempt.
+
+    A retried job resumes from its restart files, so a longer request per
+    attempt lets a walltime-killed case finish.
+    """
+    from cathode_dem.io import read_json
+
+    cost = estimate_cost(read_json(plan_path))
+    return {"runtime": cost["runtime_minutes"] * attempt, "mem_mb": cost["mem_mb"] * attempt}
