@@ -38,6 +38,8 @@ rule fig2_geometry:
         f"{LOGS}/figures/fig2_geometry.log",
     benchmark:
         f"{BENCH}/figures/fig2_geometry.tsv"
+    conda:
+        ENV
     resources:
         mem_mb=2000,
     params:
@@ -70,6 +72,8 @@ rule fig3_mixing:
         f"{LOGS}/figures/fig3_mixing.log",
     benchmark:
         f"{BENCH}/figures/fig3_mixing.tsv"
+    conda:
+        ENV
     resources:
         mem_mb=4000,
     params:
@@ -102,6 +106,8 @@ rule fig4_filling:
         f"{LOGS}/figures/fig4_filling.log",
     benchmark:
         f"{BENCH}/figures/fig4_filling.tsv"
+    conda:
+        ENV
     resources:
         mem_mb=4000,
     params:
@@ -134,6 +140,8 @@ rule fig5_cohesion:
         f"{LOGS}/figures/fig5_cohesion.log",
     benchmark:
         f"{BENCH}/figures/fig5_cohesion.tsv"
+    conda:
+        ENV
     resources:
         mem_mb=2000,
     params:
@@ -187,6 +195,8 @@ rule fig7_coordination:
         ),
     log:
         f"{LOGS}/figures/fig7_coordination.log",
+    conda:
+        ENV
     params:
         cases=FIG_CASES["fig7_coordination"],
         all_names=CASE_NAMES,
@@ -215,6 +225,8 @@ rule sweep_trend:
     wildcard_constraints:
         base="|".join(sorted({b for b, _ in SWEEPS})) or "(?!x)x",
         parameter="|".join(sorted({p for _, p in SWEEPS})) or "(?!x)x",
+    conda:
+        ENV
     params:
         cases=lambda wc: SWEEPS[(wc.base, wc.parameter)],
     script:
@@ -237,6 +249,8 @@ rule properties_summary:
         ),
     log:
         f"{LOGS}/figures/properties_summary.log",
+    conda:
+        ENV
     params:
         cases=CASES,
     script:
@@ -259,6 +273,8 @@ rule run_summary:
         ),
     log:
         f"{LOGS}/figures/run_summary.log",
+    conda:
+        ENV
     params:
         cases=CASES,
         study=config["study"],
@@ -289,6 +305,8 @@ rule movies:
         f"{LOGS}/movies/{{case}}.log",
     benchmark:
         f"{BENCH}/movies/{{case}}.tsv"
+    conda:
+        ENV
     resources:
         mem_mb=4000,
     params:
