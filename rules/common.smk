@@ -28,20 +28,14 @@ def figure_cases(figure):
 
 
 def study_outputs():
-    """Everything the study produces: per-case results, tables and figures."""
-    outputs = [
-        f"{RESULTS}/cases.tsv",
-        f"{RESULTS}/properties.tsv",
-        f"{RESULTS}/figures/fig2_geometry.pdf",
-        f"{RESULTS}/figures/fig3_mixing.pdf",
-        f"{RESULTS}/figures/fig4_filling.pdf",
-        f"{RESULTS}/figures/fig5_cohesion.pdf",
-        f"{RESULTS}/figures/fig6_speed.pdf",
-        f"{RESULTS}/figures/fig7_coordination.pdf",
-    ]
+    """Everything the study produces: per-case results, tables, figures and movies.
+
+    Called by rule all only, after rules/figures.smk has defined figure_outputs.
+    """
+    outputs = [f"{RESULTS}/cases.tsv", f"{RESULTS}/properties.tsv"]
     outputs += expand(f"{RESULTS}/sim/{{case}}/run.json", case=CASE_NAMES)
     outputs += expand(f"{RESULTS}/structure/{{case}}.json", case=CASE_NAMES)
-    return outputs
+    return outputs + figure_outputs()
 
 
 def plan_config():
