@@ -510,6 +510,8 @@ def finalize(
         snap_io.write_particles_vtk(vtk_dir / name, snap)
         entries.append((snap["time"], name))
     snap_io.write_pvd(vtk_dir / "particles.pvd", entries)
+    screw_entries = snap_io.write_walls_vtk(run.geometry_dir, vtk_dir, plan["screws"], snaps)
+    snap_io.write_pvd(vtk_dir / "screws.pvd", screw_entries)
     counts = totals(segs)
     dens = plan["materials"]["density"]
     seg_time = plan["segment_steps"] * plan["dt"]

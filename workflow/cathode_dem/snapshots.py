@@ -9,7 +9,9 @@ and ``radius``, and attributes ``step``, ``time``, ``segment`` and the screw ang
 
 from __future__ import annotations
 
+import json
 import os
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -103,3 +105,36 @@ def screw_angles(time: float, screws: dict) -> dict[str, float]:
         name: float(s["sense"]) * 2.0 * np.pi * time / float(s["period"])
         for name, s in screws.items()
     }
+
+
+def write_walls_vtk(geometry_dir: Path, vtk_dir: Path, screws: dict, snaps: list[dict]) -> list:
+    """Static walls once, and both screws turned to each snapshot's angle (.vtp files).
+
+    Returns the (time, file) entries of the screw series for a ParaView collection.
+    """
+    import pyvista as pv
+
+    geometry = json.loads((geometry_dir / "geometry.json").read_text())
+    walls = [
+        pv.read(str(geometry_dir / f)) for n, f in geometry["meshes"].items() if n not in screws
+    ]
+    merged = walls[0].merge(walls[1:]) if len(walls) > 1 else walls[0]
+    with atomic_path(vtk_dir / "walls.vtp") as tmp:
+        merged.extract_surface(algorithm="dataset_surface").save(str(tmp.with_suffix(".vtp")))
+        os.replace(tmp.with_suffix(".vtp"), tmp)
+    entries = []
+    for k, snap in enumerate(snaps):
+        angles = json.loads(snap["screw_angles"])
+        parts = []
+        for name, screw in screws.items():
+            mesh = pv.read(str(geometry_dir / f"{name}.stl"))
+            axis = np.asarray(geometry["screws"][name]["axis"], dtype=float)
+            parts.append(mesh.rotate_vector(axis, np.degrees(angles[name]), point=screw["origin"]))
+        name = f"screws_{k:04d}.vtp"
+        with atomic_path(vtk_dir / name) as tmp:
+            parts[0].merge(parts[1:]).extract_surface(algorithm="dataset_surface").save(
+                str(tmp.with_suffix(".vtp"))
+            )
+            os.replace(tmp.with_suffix(".vtp"), tmp)
+        entries.append((snap["time"], name))
+    return entries
