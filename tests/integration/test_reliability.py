@@ -53,10 +53,11 @@ def _resumed_and_complete(repo: Path, before: list[dict]) -> None:
 
 
 def test_sigterm_to_snakemake_then_rerun_incomplete(tmp_path):
+    """SIGTERM to snakemake and its jobs, as a scheduler or Ctrl-C delivers it."""
     repo = copy_workflow(tmp_path)
     proc = _start(repo)
     _wait_for_segments(repo, proc, 2)
-    proc.send_signal(signal.SIGTERM)
+    os.killpg(proc.pid, signal.SIGTERM)
     proc.communicate(timeout=120)
     time.sleep(1.0)
     work = repo / "results/smoke/sim/C/work"
