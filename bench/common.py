@@ -1,0 +1,117 @@
+"""Shared helpers of the benchmarks: machine facts, timing, result rows.
+
+Every benchmark writes a JSON file ``{"name", "title", "setup", "rows"}``; a row is
+one measured figure with the baseline it is compared against, measured in the
+same run: ``{"case", "figure", "value", "unit", "baseline", "baseline_value",
+"ratio", "target", "met", "note"}``. ``run_all.py`` turns them into BENCHMARKS.md.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "workflow"))
+
+
+def machine() -> dict:
+    """CPU model, core count, memory, OS, Python and load at the time of the run."""
+    cpu = "unknown"
+    for line in Path("/proc/cpuinfo").read_text().splitlines():
+        if line.startswith("model name"):
+            cpu = line.split(":", 1)[1].strip()
+            break
+    mem = 0
+    for line in Path("/proc/meminfo").read_text().splitlines():
+        if line.startswith("MemTotal"):
+            mem = int(line.split()[1]) * 1024
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "memory_gib": round(mem / 2**30, 1),
+        "os": platform.platform(),
+        "python": platform.python_version(),
+        "load_average": os.getloadavg(),
+    }
+
+
+def versions(packages: list[str]) -> dict:
+    """Installed versions of ``packages`` (``None`` when missing)."""
+    out: dict[str, str | None] = {}
+    for pkg in packages:
+        try:
+            out[pkg] = version(pkg)
+        except PackageNotFoundError:
+            out[pkg] = None
+    return out
+
+
+def liggghts_version() -> str:
+    """The LIGGGHTS version line, from the Debian package."""
+    try:
+        res = subprocess.run(
+            ["dpkg-query", "-W", "-f=${Version}", "liggghts"], capture_output=True, text=True
+        )
+        return f"LIGGGHTS (Debian liggghts {res.stdout.strip()})" if res.returncode == 0 else "?"
+    except OSError:
+        return "not installed"
+
+
+def timed(fn: Callable[[], Any]) -> tuple[float, Any]:
+    """Wall time of one call and its result."""
+    start = time.perf_counter()
+    out = fn()
+    return time.perf_counter() - start, out
+
+
+def median(values: list[float]) -> float:
+    return float(statistics.median(values))
+
+
+def row(
+    case: str,
+    figure: str,
+    value: float | None,
+    unit: str,
+    baseline: str = "",
+    baseline_value: float | None = None,
+    target: str = "",
+    met: bool | None = None,
+    note: str = "",
+    ratio: float | None = None,
+) -> dict:
+    """One line of a benchmark table; ``ratio`` defaults to value / baseline_value."""
+    if ratio is None and value is not None and baseline_value:
+        ratio = value / baseline_value
+    return {
+        "case": case,
+        "figure": figure,
+        "value": value,
+        "unit": unit,
+        "baseline": baseline,
+        "baseline_value": baseline_value,
+        "ratio": ratio,
+        "target": target,
+        "met": met,
+        "note": note,
+    }
+
+
+def write_result(path: Path, name: str, title: str, setup: dict, rows: list[dict]) -> None:
+    """Write one benchmark's result file (atomically)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(
+        json.dumps({"name": name, "title": title, "setup": setup, "rows": rows}, indent=1)
+    )
+    tmp.replace(path)

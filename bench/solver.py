@@ -1,0 +1,355 @@
+"""Benchmark 1: our transport solver against TauFactor and PoreSpy on the same voxels.
+
+Volumes: the section of case C of the default study (voxelised at the default
+resolution) when ``results/default/section/C.h5`` exists, and random packings of
+overlapping AM (radius 8 voxels) and BC (radius 4 voxels) spheres, porosity about
+0.4, in cubes of 100, 200 and (memory allowing) 300 voxels. Conventions, read from
+the peers' source: TauFactor fixes the potential on ghost layers outside the
+first/last voxel layers with a half-cell conductance (the same discrete problem as
+ours) and divides the total porosity by D_eff; PoreSpy fixes the potential at the
+centres of the first/last layers (length L - 1) and uses the percolating porosity.
+So TauFactor's value is compared with our ``tortuosity_factor`` (total porosity),
+PoreSpy's with our ``tortuosity_factor_percolating``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import gc
+import logging
+import os
+import pstats
+import warnings
+from pathlib import Path
+
+import numpy as np
+from cathode_dem import transport, voxels
+from common import ROOT, median, row, timed, versions, write_result
+
+TARGET_AGREEMENT = 0.01
+TARGET_SPEEDUP = 3.0
+
+
+def packing(n: int, porosity: float = 0.4, radii: tuple = (8.0, 4.0), seed: int = 0) -> np.ndarray:
+    """Pore mask of overlapping spheres at uniform random centres, equal solid volume per radius."""
+    rng = np.random.default_rng(seed)
+    solid = np.zeros((n, n, n), dtype=bool)
+    grid = np.arange(n) + 0.5
+    per_radius = -np.log(porosity) * n**3 / len(radii)
+    for r in radii:
+        for c in rng.random((int(per_radius / (4 / 3 * np.pi * r**3)), 3)) * n:
+            lo = np.maximum(np.ceil(c - r - 0.5).astype(int), 0)
+            hi = np.minimum(np.floor(c + r - 0.5).astype(int), n - 1) + 1
+            d2 = [(grid[lo[k] : hi[k]] - c[k]) ** 2 for k in range(3)]
+            ball = d2[0][:, None, None] + d2[1][None, :, None] + d2[2][None, None, :] <= r * r
+            solid[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]] |= ball
+    return ~solid
+
+
+def section_labels() -> np.ndarray | None:
+    """Voxel labels of the default study's section of case C, or None if not there."""
+    path = ROOT / "results/default/section/C.h5"
+    geometry = ROOT / "results/default/geometry/geometry.json"
+    if not (path.exists() and geometry.exists()):
+        return None
+    from cathode_dem import section
+    from cathode_dem.io import read_json
+    from cathode_dem.properties import DEFAULT_PARAMS
+
+    sec = section.read_section_h5(path)
+    grid = voxels.voxelize(
+        sec,
+        read_json(geometry)["filament"],
+        DEFAULT_PARAMS["voxels_per_bc_diameter"],
+        DEFAULT_PARAMS["bc_diameter"],
+    )
+    return grid.labels
+
+
+def ours(labels: np.ndarray, tol: float) -> dict:
+    out = transport.pore_diffusivity(labels, 1.0, tol)
+    return {
+        "tau": out["tortuosity_factor"],
+        "tau_percolating": out["tortuosity_factor_percolating"],
+        "iterations": out["result"].iterations,
+    }
+
+
+def taufactor(pore: np.ndarray, threads: int | None = None) -> dict:
+    import taufactor as tf
+    import torch
+
+    default = torch.get_num_threads()
+    torch.set_num_threads(threads or default)
+    solver = tf.Solver(pore.astype(np.uint8), device="cpu")
+    tau = solver.solve(verbose=False)
+    torch.set_num_threads(default)
+    return {"tau": float(np.ravel(tau)[0]), "iterations": solver.iter}
+
+
+def porespy(pore: np.ndarray) -> dict:
+    import porespy as ps
+
+    res = ps.simulations.tortuosity_fd(pore, axis=0)
+    return {"tau": float(res.tortuosity), "porosity_effective": float(res.effective_porosity)}
+
+
+def profile_ours(labels: np.ndarray, tol: float) -> dict[str, float]:
+    """Seconds spent in each function that ``effective_conductivity`` calls (cProfile)."""
+    prof = cProfile.Profile()
+    prof.runcall(transport.pore_diffusivity, labels, 1.0, tol)
+    stats = pstats.Stats(prof).stats
+    top = [k for k in stats if k[2] == "effective_conductivity"][0]
+    parts = {k[2]: v[4][top][3] for k, v in stats.items() if top in v[4]}
+    total = stats[top][3]
+    parts = {k: t for k, t in sorted(parts.items(), key=lambda kv: -kv[1]) if t > 0.01 * total}
+    parts["total"] = total
+    return parts
+
+
+def _available_gib() -> float:
+    for line in Path("/proc/meminfo").read_text().splitlines():
+        if line.startswith("MemAvailable"):
+            return int(line.split()[1]) / 2**20
+    return 0.0
+
+
+def _peer_available(module: str) -> bool:
+    try:
+        __import__(module)
+    except ImportError:
+        return False
+    return True
+
+
+def _volumes(quick: bool, sizes: list[int]) -> list[tuple[str, np.ndarray]]:
+    volumes: list[tuple[str, np.ndarray]] = []
+    labels = None if quick else section_labels()
+    if labels is not None:
+        volumes.append((f"section C {'x'.join(map(str, labels.shape))}", labels))
+    for n in sizes:
+        # up to ~1 kB per voxel (PoreSpy's network; ours: matrix and AMG hierarchy ~0.3 kB)
+        if n**3 * 1e-6 > _available_gib():
+            print(f"skipping {n}^3: {_available_gib():.1f} GiB available")
+            continue
+        volumes.append((f"packing {n}^3", np.where(packing(n), voxels.PORE, voxels.AM)))
+    return volumes
+
+
+DIAGNOSTICS = {
+    "ours, OpenBLAS 1 thread": {"OPENBLAS_NUM_THREADS": "1"},
+    "ours, OpenBLAS 1 thread, coarse splu": {"OPENBLAS_NUM_THREADS": "1", "COARSE": "splu"},
+}
+
+
+def diagnose(name: str, quick: bool, sizes: list[int], repeats: int) -> None:
+    """Child process: time our tol 1e-8 solve of one volume under this process's env."""
+    import json
+
+    coarse = os.environ.get("COARSE")
+    if coarse:  # what-if: pyamg's coarse solver instead of the default dense pinv
+        import pyamg
+
+        rs = pyamg.ruge_stuben_solver
+        transport.pyamg.ruge_stuben_solver = lambda *a, **k: rs(*a, coarse_solver=coarse, **k)
+    labels = dict(_volumes(quick, sizes))[name]
+    times = [timed(lambda: ours(labels, 1e-8))[0] for _ in range(repeats)]
+    print("DIAGNOSE " + json.dumps(times))
+
+
+def _diagnostic_times(name: str, args: list[str], repeats: int) -> dict[str, float]:
+    import json
+    import subprocess
+    import sys
+
+    out = {}
+    for key, env in DIAGNOSTICS.items():
+        cmd = [sys.executable, __file__, "--diagnose", name, "--repeats", str(repeats), *args]
+        res = subprocess.run(cmd, env=os.environ | env, capture_output=True, text=True)
+        lines = [ln for ln in res.stdout.splitlines() if ln.startswith("DIAGNOSE ")]
+        if lines:
+            out[key] = median(json.loads(lines[-1].split(" ", 1)[1]))
+    return out
+
+
+def run(quick: bool, repeats: int, sizes: list[int], out: Path, child_args: list[str]) -> None:
+    logging.getLogger("porespy").setLevel(logging.ERROR)
+    logging.getLogger("openpnm").setLevel(logging.ERROR)
+    warnings.filterwarnings("ignore")
+    os.environ.setdefault("TQDM_DISABLE", "1")
+    has_tf, has_ps = _peer_available("taufactor"), _peer_available("porespy")
+    volumes = _volumes(quick, sizes)
+    if has_tf:
+        taufactor(np.ones((8, 8, 8), bool))  # torch start-up outside the timings
+    rows, profiles, diagnostics = [], {}, {}
+    for name, labels in volumes:
+        pore = labels == voxels.PORE
+        runs = {
+            "ours tol 1e-8": lambda lab=labels: ours(lab, 1e-8),
+            "ours tol 1e-6": lambda lab=labels: ours(lab, 1e-6),
+        }
+        if has_tf:
+            runs["TauFactor"] = lambda p=pore: taufactor(p)
+            runs["TauFactor 1 thread"] = lambda p=pore: taufactor(p, 1)
+        if has_ps:
+            runs["PoreSpy"] = lambda p=pore: porespy(p)
+        times: dict[str, list[float]] = {k: [] for k in runs}
+        results: dict[str, dict] = {}
+        for _ in range(repeats):  # interleaved, so load changes hit every solver alike
+            for key, fn in runs.items():
+                gc.collect()
+                t, results[key] = timed(fn)
+                times[key].append(t)
+                print(f"{name}: {key} {t:.2f} s {results[key]}", flush=True)
+        profiles[name] = profile_ours(labels, 1e-8)
+        diagnostics[name] = _diagnostic_times(name, child_args, repeats)
+        rows += _rows(
+            name, {k: median(v) for k, v in times.items()}, results, repeats, diagnostics[name]
+        )
+    peers = versions(["taufactor", "torch", "porespy", "openpnm"])
+    threads = "?"
+    if has_tf:
+        import torch
+
+        threads = torch.get_num_threads()
+    setup = {
+        "volumes": [n for n, _ in volumes],
+        "repeats": repeats,
+        "timing": "median wall time of the whole call (labelling, assembly, setup, solve)",
+        "conventions": {
+            "ours": "Dirichlet on the outer faces of the first/last layers (half-cell "
+            "conductance); tau = total porosity / D_eff; tortuosity_factor_percolating "
+            "uses the percolating porosity; CG stops at ||b - Ax|| <= tol ||b||; "
+            "scipy sparse and pyamg single-threaded, OpenBLAS (pyamg's dense pinv coarse "
+            "solver) with its default thread count",
+            "TauFactor": "Solver(device='cpu'), defaults: ghost layers outside the first/"
+            "last layers at +-0.5 with a half-cell conductance (same as ours), tau = total "
+            "volume fraction / D_rel; SOR, float32, stops when the layer fluxes differ by "
+            "< 1 % and tau changed < 2e-3 over 100 iterations; "
+            f"torch {threads} threads (its default here) and 1 thread",
+            "PoreSpy": "tortuosity_fd(axis=0), defaults: concentration fixed at the centres "
+            "of the first/last layers (length L - 1), tau = percolating porosity / D_eff; "
+            "OpenPNM Fickian diffusion, pyamg Ruge-Stuben, residual tightened until the "
+            "inlet/outlet flux mismatch is < 1e-3",
+        },
+        "error": "relative difference from our tol 1e-8 solve of the same volume "
+        "(same discrete problem for ours and TauFactor)",
+        "profile_ours_tol_1e-8_seconds": profiles,
+        "diagnostics_ours_tol_1e-8_seconds": diagnostics,
+        "peers_missing": [k for k, v in peers.items() if v is None],
+        "versions": versions(["numpy", "scipy", "pyamg"]) | peers,
+    }
+    write_result(out, "solver", "Property solver vs open peers", setup, rows)
+
+
+def _rows(name: str, t: dict, res: dict, repeats: int, diag: dict) -> list[dict]:
+    ref, ref_p = res["ours tol 1e-8"]["tau"], res["ours tol 1e-8"]["tau_percolating"]
+    err = {k: abs(res[k]["tau"] / ref - 1) for k in res if k != "PoreSpy"}
+    out = []
+    if "TauFactor" in res:
+        tf = res["TauFactor"]["tau"]
+        d = abs(ref / tf - 1)
+        out.append(
+            row(
+                name,
+                "tortuosity factor, ours (total porosity)",
+                ref,
+                "1",
+                "TauFactor",
+                tf,
+                f"|diff| <= {TARGET_AGREEMENT:.0%}",
+                d <= TARGET_AGREEMENT,
+                f"diff {d:.1e}; TauFactor {res['TauFactor']['iterations']} SOR iterations",
+            )
+        )
+    if "PoreSpy" in res:
+        ps = res["PoreSpy"]["tau"]
+        d = abs(ref_p / ps - 1)
+        out.append(
+            row(
+                name,
+                "tortuosity factor, ours (percolating porosity)",
+                ref_p,
+                "1",
+                "PoreSpy",
+                ps,
+                f"|diff| <= {TARGET_AGREEMENT:.0%}",
+                d <= TARGET_AGREEMENT,
+                f"diff {d:.1e}, mostly PoreSpy's boundary placement (length L - 1)",
+            )
+        )
+    peers = [k for k in ("TauFactor", "TauFactor 1 thread", "PoreSpy") if k in t]
+    for key in peers:
+        out.append(
+            row(
+                name,
+                f"time {key}",
+                t[key],
+                "s",
+                note=f"median of {repeats}; error {err[key]:.1e}"
+                if key in err
+                else f"median of {repeats}",
+            )
+        )
+    if not peers:
+        out.append(
+            row(
+                name,
+                "time ours tol 1e-8",
+                t["ours tol 1e-8"],
+                "s",
+                note="no peer installed (pip install -r envs/bench-requirements.txt)",
+            )
+        )
+        return out
+    fastest = min(peers, key=t.get)
+    ours_t = {k: t[k] for k in ("ours tol 1e-8", "ours tol 1e-6")} | diag
+    for key, value in ours_t.items():
+        speedup = t[fastest] / value
+        ok = speedup >= TARGET_SPEEDUP
+        note = (
+            f"{res[key]['iterations']} CG iterations; error {err[key]:.1e}"
+            if key in res
+            else "diagnostic (child process; not the shipped configuration)"
+        )
+        if fastest in err:
+            note += f"; {fastest} error {err[fastest]:.1e}"
+        if not ok:
+            note += f"; missed: {speedup:.2f}x, needs {TARGET_SPEEDUP / speedup:.1f}x more"
+        out.append(
+            row(
+                name,
+                f"time {key}",
+                value,
+                "s",
+                f"fastest peer ({fastest})",
+                t[fastest],
+                f"peer/ours >= {TARGET_SPEEDUP:g}",
+                ok,
+                note,
+                ratio=speedup,
+            )
+        )
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="one 40^3 packing, one repeat")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--sizes", type=int, nargs="+", default=[100, 200, 300])
+    ap.add_argument("--out", type=Path, default=ROOT / "bench/out/solver.json")
+    ap.add_argument("--diagnose", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    sizes = [40] if args.quick else args.sizes
+    repeats = 1 if args.quick else args.repeats
+    if args.diagnose:
+        diagnose(args.diagnose, args.quick, sizes, repeats)
+        return
+    child = ["--quick"] if args.quick else ["--sizes", *map(str, sizes)]
+    run(args.quick, repeats, sizes, args.out, child)
+
+
+if __name__ == "__main__":
+    main()
