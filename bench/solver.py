@@ -173,7 +173,14 @@ def _diagnostic_times(name: str, args: list[str], repeats: int) -> dict[str, flo
     return out
 
 
-def run(quick: bool, repeats: int, sizes: list[int], out: Path, child_args: list[str]) -> None:
+def run(
+    quick: bool,
+    repeats: int,
+    sizes: list[int],
+    out: Path,
+    child_args: list[str],
+    torch_threads: list[int],
+) -> None:
     logging.getLogger("porespy").setLevel(logging.ERROR)
     logging.getLogger("openpnm").setLevel(logging.ERROR)
     warnings.filterwarnings("ignore")
@@ -189,9 +196,10 @@ def run(quick: bool, repeats: int, sizes: list[int], out: Path, child_args: list
             "ours tol 1e-8": lambda lab=labels: ours(lab, 1e-8),
             "ours tol 1e-6": lambda lab=labels: ours(lab, 1e-6),
         }
-        if has_tf:
-            runs["TauFactor"] = lambda p=pore: taufactor(p)
-            runs["TauFactor 1 thread"] = lambda p=pore: taufactor(p, 1)
+        for k in torch_threads if has_tf else []:
+            runs[f"TauFactor {k} thread{'s' if k > 1 else ''}"] = lambda p=pore, k=k: taufactor(
+                p, k
+            )
         if has_ps:
             runs["PoreSpy"] = lambda p=pore: porespy(p)
         times: dict[str, list[float]] = {k: [] for k in runs}
@@ -227,7 +235,9 @@ def run(quick: bool, repeats: int, sizes: list[int], out: Path, child_args: list
             "last layers at +-0.5 with a half-cell conductance (same as ours), tau = total "
             "volume fraction / D_rel; SOR, float32, stops when the layer fluxes differ by "
             "< 1 % and tau changed < 2e-3 over 100 iterations; "
-            f"torch {threads} threads (its default here) and 1 thread",
+            f"torch threads as in the row names (torch's default here: {threads}; on this "
+            "shared 2-core machine 2 threads measured 2.6 s vs 0.10 s for 1 thread at 40^3 "
+            "and 26 s vs 1.5 s at 100^3, so 1 thread is the baseline)",
             "PoreSpy": "tortuosity_fd(axis=0), defaults: concentration fixed at the centres "
             "of the first/last layers (length L - 1), tau = percolating porosity / D_eff; "
             "OpenPNM Fickian diffusion, pyamg Ruge-Stuben, residual tightened until the "
@@ -247,8 +257,9 @@ def _rows(name: str, t: dict, res: dict, repeats: int, diag: dict) -> list[dict]
     ref, ref_p = res["ours tol 1e-8"]["tau"], res["ours tol 1e-8"]["tau_percolating"]
     err = {k: abs(res[k]["tau"] / ref - 1) for k in res if k != "PoreSpy"}
     out = []
-    if "TauFactor" in res:
-        tf = res["TauFactor"]["tau"]
+    tf_key = next((k for k in res if k.startswith("TauFactor")), None)
+    if tf_key:
+        tf = res[tf_key]["tau"]
         d = abs(ref / tf - 1)
         out.append(
             row(
@@ -260,7 +271,7 @@ def _rows(name: str, t: dict, res: dict, repeats: int, diag: dict) -> list[dict]
                 tf,
                 f"|diff| <= {TARGET_AGREEMENT:.0%}",
                 d <= TARGET_AGREEMENT,
-                f"diff {d:.1e}; TauFactor {res['TauFactor']['iterations']} SOR iterations",
+                f"diff {d:.1e}; TauFactor {res[tf_key]['iterations']} SOR iterations",
             )
         )
     if "PoreSpy" in res:
@@ -279,7 +290,7 @@ def _rows(name: str, t: dict, res: dict, repeats: int, diag: dict) -> list[dict]
                 f"diff {d:.1e}, mostly PoreSpy's boundary placement (length L - 1)",
             )
         )
-    peers = [k for k in ("TauFactor", "TauFactor 1 thread", "PoreSpy") if k in t]
+    peers = [k for k in t if k.startswith(("TauFactor", "PoreSpy"))]
     for key in peers:
         out.append(
             row(
@@ -340,6 +351,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--sizes", type=int, nargs="+", default=[100, 200, 300])
     ap.add_argument("--out", type=Path, default=ROOT / "bench/out/solver.json")
+    ap.add_argument("--torch-threads", type=int, nargs="+", default=[1])
     ap.add_argument("--diagnose", help=argparse.SUPPRESS)
     args = ap.parse_args()
     sizes = [40] if args.quick else args.sizes
@@ -348,7 +360,7 @@ def main() -> None:
         diagnose(args.diagnose, args.quick, sizes, repeats)
         return
     child = ["--quick"] if args.quick else ["--sizes", *map(str, sizes)]
-    run(args.quick, repeats, sizes, args.out, child)
+    run(args.quick, repeats, sizes, args.out, child, args.torch_threads)
 
 
 if __name__ == "__main__":
