@@ -11,7 +11,8 @@ rule properties:
         f"{BENCH}/properties/{{case}}.tsv"
     conda:
         ENV
-    threads: 2
+    # the voxel solver (scipy sparse + pyamg) runs on one core
+    threads: 1
     resources:
         mem_mb=4000,
     params:
