@@ -94,7 +94,7 @@ SMOKE = Study(
     rule_log="results/smoke/logs/simulate/{case}.log",
 )
 
-STUDY = MOCK  # the study this test submits
+STUDY = SMOKE  # the study this test submits (MOCK: the stand-in of tests/cluster/mockflow)
 
 
 def prepare(dest: Path) -> Path:
@@ -106,12 +106,20 @@ def prepare(dest: Path) -> Path:
 
 
 def snakemake(workdir: Path, *args: str, env: dict | None = None, timeout: float = 2400):
-    """Run snakemake in `workdir`, returning (process, seconds); fail with its output."""
+    """Run snakemake in `workdir`, returning (process, seconds); fail with its output.
+
+    The copy's own package (workflow/) goes first on PYTHONPATH, for the jobs
+    too (sbatch exports the environment): the run uses the code it was copied
+    with, not the editable install of the checkout."""
     cmd = [sys.executable, "-m", "snakemake", *args]
+    env = dict(env or os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(
+        filter(None, [str(workdir / "workflow"), env.get("PYTHONPATH", "")])
+    )
+    env["PYTHONUNBUFFERED"] = "1"
     start = time.monotonic()
     proc = subprocess.run(
-        cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout,
-        env={**(env or os.environ), "PYTHONUNBUFFERED": "1"},
+        cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout, env=env
     )  # fmt: skip
     took = time.monotonic() - start
     (workdir / "snakemake.out").write_text(proc.stdout + proc.stderr)
