@@ -136,3 +136,11 @@ def test_prefill_plug_fits_die_and_filament(default_config):
     assert text.count("insert/pack") == 2 and "region prefill cylinder z" in text
     default_config["feed"]["prefill"]["region"] = "none"
     assert "insert/pack" not in deck.render_deck(_plan(default_config, "premix"))
+
+
+def test_segments_cover_the_time_limit_without_an_extra_one(default_config):
+    plan = _plan(default_config, "premix")
+    seg_time = plan["segment_steps"] * plan["dt"]
+    limit = default_config["simulation"]["max_time"]
+    assert plan["max_segments"] == round(limit / default_config["simulation"]["segment_time"])
+    assert plan["max_segments"] * seg_time == pytest.approx(limit, rel=1e-3)
