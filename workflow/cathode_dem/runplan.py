@@ -71,8 +71,9 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     segment_steps = max(1, round(sim_cfg["segment_time"] / dt))
     thermo_every = max(1, segment_steps // sim_cfg["thermo_per_segment"])
     segment_steps = thermo_every * sim_cfg["thermo_per_segment"]
-    # segments are whole steps long: round before the ceiling so 0.18 / 0.009999 gives 18
-    max_segments = max(1, math.ceil(round(sim_cfg["max_time"] / (segment_steps * dt), 6)))
+    # Segments are whole steps long, so slightly shorter or longer than segment_time;
+    # a shortfall under 1 % of a segment does not add a segment.
+    max_segments = max(1, math.ceil(sim_cfg["max_time"] / (segment_steps * dt) - 0.01))
 
     # Feed: a packed volume equal to the extruder's free volume arrives in fill_time.
     solid_rate = (
