@@ -129,7 +129,7 @@ feed:
   # One insertion batch fills at most this share of the inlet block.
   batch_fill_fraction: 0.1
   # Sequential feeding (case B): segments per BC-then-AM cycle.
-  sequential_cycle_segments: 10
+  sequential_cycle_segments: 6  # a whole number of cycles fits max_time
   # Prefill: start with a plug of premixed paste (volume fraction) in the die and
   # filament ("die_and_filament") to shorten the filling transient, or "none"
   # (the study: one pass into an empty extruder).

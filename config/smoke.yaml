@@ -28,7 +28,7 @@ feed:
   packing_fraction: 0.55
   velocity: 0.05
   batch_fill_fraction: 0.2
-  sequential_cycle_segments: 4
+  sequential_cycle_segments: 3  # a whole number of cycles fits max_time
   prefill: {region: die_and_filament, volume_fraction: 0.3}
 
 simulation:

@@ -48,7 +48,7 @@ def test_feed_delivers_the_formulation(default_config, feeding):
         am_time = sum(feed_schedule(feeding, k, cycle, phi)[0] for k in range(cycle)) / cycle
         v_am = feed["AM"]["volume_rate"] * am_time
         v_bc = feed["BC"]["volume_rate"] * (1 - am_time)
-        assert v_am / (v_am + v_bc) == pytest.approx(phi, abs=0.5 / cycle)
+        assert v_am / (v_am + v_bc) == pytest.approx(phi)  # exact over a whole cycle
     else:
         v_am = feed["AM"]["mass_rate"] / dens["AM"]
         v_bc = feed["BC"]["mass_rate"] / dens["BC"]

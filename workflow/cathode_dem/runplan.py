@@ -41,6 +41,16 @@ def _is_prime(n: int) -> bool:
     return all(n % k for k in range(3, int(math.isqrt(n)) + 1, 2))
 
 
+def time_share(cycle_segments: int, ptype: str, formulation) -> float:
+    """Share of a sequential-feeding cycle during which ``ptype`` is fed."""
+    phi = formulation.am_volume_fraction
+    fed = sum(
+        feed_schedule("sequential", k, cycle_segments, phi)[ptype == "BC"]
+        for k in range(cycle_segments)
+    )
+    return fed / cycle_segments
+
+
 def feed_schedule(strategy: str, segment: int, cycle_segments: int, am_volume_fraction: float):
     """Which powders are fed in ``segment``: (feed_am, feed_bc) as 0/1.
 
@@ -88,8 +98,10 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
             block = inlets[ptype.lower()]["block"]
         else:
             block = inlets["premix"]["block"]
-        # Sequential feeding delivers the whole volume rate of one powder at a time.
-        share = 1.0 if strategy == "sequential" else volume_share[ptype]
+        share = volume_share[ptype]
+        if strategy == "sequential":
+            # One powder at a time, at the rate that gives its volume fraction over a cycle.
+            share /= time_share(feed_cfg["sequential_cycle_segments"], ptype, formulation)
         mass_rate = solid_rate * share * sim.density[ptype]
         particle_volume = math.pi / 6.0 * sim.diameter[ptype] ** 3
         velocity = _feed_velocity(block, solid_rate * share, feed_cfg)
