@@ -8,6 +8,7 @@ traceback.
 from __future__ import annotations
 
 import logging
+import os
 import sys
 from collections.abc import Callable
 from typing import Any
@@ -27,6 +28,8 @@ def run(snakemake: Any, main: Callable[[Any], None]) -> None:
         handlers=handlers,
         force=True,
     )
+    if not os.environ.get("DISPLAY"):  # headless: render through EGL, skip the X attempt
+        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     for noisy in ("fontTools", "matplotlib", "PIL"):  # their INFO lines are not progress
         logging.getLogger(noisy).setLevel(logging.WARNING)
     try:
