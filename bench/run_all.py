@@ -117,8 +117,12 @@ def main() -> None:
     results, failures = [], {}
     for name in args.only:
         out = args.workdir / f"{name}.json"
+        # extra result files of the same benchmark (e.g. solver_section.json) join its table
+        extra = sorted(p for p in args.workdir.glob(f"{name}_*.json") if p != out)
         if not (args.reuse and out.exists()):
-            out.unlink(missing_ok=True)
+            for stale in [out, *extra]:
+                stale.unlink(missing_ok=True)
+            extra = []
             cmd = [sys.executable, str(ROOT / "bench" / f"{name}.py"), "--out", str(out)]
             cmd += ["--quick"] if args.quick else []
             if name == "stage_times":
@@ -131,7 +135,12 @@ def main() -> None:
             if proc.returncode != 0 or not out.exists():
                 failures[name] = proc.stderr or f"exit code {proc.returncode}"
                 continue
-        results.append(json.loads(out.read_text()))
+        merged = json.loads(out.read_text())
+        for path in extra:
+            more = json.loads(path.read_text())
+            merged["rows"] = more["rows"] + merged["rows"]
+            merged["setup"] = {"main": merged["setup"], path.stem: more["setup"]}
+        results.append(merged)
     args.output.write_text(render(results, failures, args))
     print(f"wrote {args.output}")
 

@@ -29,6 +29,7 @@ from common import ROOT, median, row, timed, versions, write_result
 
 TARGET_AGREEMENT = 0.01
 TARGET_SPEEDUP = 3.0
+TOLS = {"1e-8": 1e-8, "1e-6": 1e-6, "1e-4": 1e-4}  # ours: production tolerance, 2 looser
 
 
 def packing(n: int, porosity: float = 0.4, radii: tuple = (8.0, 4.0), seed: int = 0) -> np.ndarray:
@@ -137,40 +138,43 @@ def _volumes(quick: bool, sizes: list[int]) -> list[tuple[str, np.ndarray]]:
     return volumes
 
 
-DIAGNOSTICS = {
-    "ours, OpenBLAS 1 thread": {"OPENBLAS_NUM_THREADS": "1"},
-    "ours, OpenBLAS 1 thread, coarse splu": {"OPENBLAS_NUM_THREADS": "1", "COARSE": "splu"},
+#: What-if reruns of our solver in a child process (env set before numpy loads).
+WHAT_IF = {
+    "what-if: ours tol 1e-8, OpenBLAS 1 thread": ({"OPENBLAS_NUM_THREADS": "1"}, 1e-8, None),
+    "what-if: ours tol 1e-6, OpenBLAS 1 thread, coarse splu": (
+        {"OPENBLAS_NUM_THREADS": "1"},
+        1e-6,
+        "splu",
+    ),
 }
 
 
-def diagnose(name: str, quick: bool, sizes: list[int], repeats: int) -> None:
-    """Child process: time our tol 1e-8 solve of one volume under this process's env."""
+def diagnose(name: str, quick: bool, sizes: list[int], tol: float, coarse: str | None) -> None:
+    """Child process: one timed solve of volume ``name``, printed as JSON."""
     import json
 
-    coarse = os.environ.get("COARSE")
-    if coarse:  # what-if: pyamg's coarse solver instead of the default dense pinv
+    if coarse:  # pyamg's coarse solver instead of transport's default (dense pinv)
         import pyamg
 
         rs = pyamg.ruge_stuben_solver
         transport.pyamg.ruge_stuben_solver = lambda *a, **k: rs(*a, coarse_solver=coarse, **k)
     labels = dict(_volumes(quick, sizes))[name]
-    times = [timed(lambda: ours(labels, 1e-8))[0] for _ in range(repeats)]
-    print("DIAGNOSE " + json.dumps(times))
+    t, res = timed(lambda: ours(labels, tol))
+    print("DIAGNOSE " + json.dumps(res | {"time": t}))
 
 
-def _diagnostic_times(name: str, args: list[str], repeats: int) -> dict[str, float]:
+def _child(name: str, args: list[str], env: dict, tol: float, coarse: str | None) -> dict:
     import json
     import subprocess
     import sys
 
-    out = {}
-    for key, env in DIAGNOSTICS.items():
-        cmd = [sys.executable, __file__, "--diagnose", name, "--repeats", str(repeats), *args]
-        res = subprocess.run(cmd, env=os.environ | env, capture_output=True, text=True)
-        lines = [ln for ln in res.stdout.splitlines() if ln.startswith("DIAGNOSE ")]
-        if lines:
-            out[key] = median(json.loads(lines[-1].split(" ", 1)[1]))
-    return out
+    cmd = [sys.executable, __file__, "--diagnose", name, "--tol", str(tol), *args]
+    cmd += ["--coarse", coarse] if coarse else []
+    res = subprocess.run(cmd, env=os.environ | env, capture_output=True, text=True)
+    line = [ln for ln in res.stdout.splitlines() if ln.startswith("DIAGNOSE ")]
+    if not line:
+        raise RuntimeError(f"what-if run failed: {res.stderr[-2000:]}")
+    return json.loads(line[-1].split(" ", 1)[1])
 
 
 def run(
@@ -189,32 +193,28 @@ def run(
     volumes = _volumes(quick, sizes)
     if has_tf:
         taufactor(np.ones((8, 8, 8), bool))  # torch start-up outside the timings
-    rows, profiles, diagnostics = [], {}, {}
+    rows, profiles = [], {}
     for name, labels in volumes:
         pore = labels == voxels.PORE
-        runs = {
-            "ours tol 1e-8": lambda lab=labels: ours(lab, 1e-8),
-            "ours tol 1e-6": lambda lab=labels: ours(lab, 1e-6),
-        }
+        runs = {f"ours tol {k}": lambda lab=labels, t=v: ours(lab, t) for k, v in TOLS.items()}
         for k in torch_threads if has_tf else []:
             runs[f"TauFactor {k} thread{'s' if k > 1 else ''}"] = lambda p=pore, k=k: taufactor(
                 p, k
             )
         if has_ps:
             runs["PoreSpy"] = lambda p=pore: porespy(p)
+        for key, (env, tol, coarse) in WHAT_IF.items():
+            runs[key] = lambda n=name, e=env, t=tol, c=coarse: _child(n, child_args, e, t, c)
         times: dict[str, list[float]] = {k: [] for k in runs}
         results: dict[str, dict] = {}
         for _ in range(repeats):  # interleaved, so load changes hit every solver alike
             for key, fn in runs.items():
                 gc.collect()
                 t, results[key] = timed(fn)
-                times[key].append(t)
-                print(f"{name}: {key} {t:.2f} s {results[key]}", flush=True)
+                times[key].append(results[key].pop("time", t))  # a child's own solve time
+                print(f"{name}: {key} {times[key][-1]:.2f} s {results[key]}", flush=True)
         profiles[name] = profile_ours(labels, 1e-8)
-        diagnostics[name] = _diagnostic_times(name, child_args, repeats)
-        rows += _rows(
-            name, {k: median(v) for k, v in times.items()}, results, repeats, diagnostics[name]
-        )
+        rows += _rows(name, {k: median(v) for k, v in times.items()}, results, repeats)
     peers = versions(["taufactor", "torch", "porespy", "openpnm"])
     threads = "?"
     if has_tf:
@@ -224,7 +224,8 @@ def run(
     setup = {
         "volumes": [n for n, _ in volumes],
         "repeats": repeats,
-        "timing": "median wall time of the whole call (labelling, assembly, setup, solve)",
+        "timing": "median wall time of the whole call (labelling, assembly, setup, solve); "
+        "what-if rows: the solve inside a child process, interleaved with the others",
         "conventions": {
             "ours": "Dirichlet on the outer faces of the first/last layers (half-cell "
             "conductance); tau = total porosity / D_eff; tortuosity_factor_percolating "
@@ -246,14 +247,13 @@ def run(
         "error": "relative difference from our tol 1e-8 solve of the same volume "
         "(same discrete problem for ours and TauFactor)",
         "profile_ours_tol_1e-8_seconds": profiles,
-        "diagnostics_ours_tol_1e-8_seconds": diagnostics,
         "peers_missing": [k for k, v in peers.items() if v is None],
         "versions": versions(["numpy", "scipy", "pyamg"]) | peers,
     }
     write_result(out, "solver", "Property solver vs open peers", setup, rows)
 
 
-def _rows(name: str, t: dict, res: dict, repeats: int, diag: dict) -> list[dict]:
+def _rows(name: str, t: dict, res: dict, repeats: int) -> list[dict]:
     ref, ref_p = res["ours tol 1e-8"]["tau"], res["ours tol 1e-8"]["tau_percolating"]
     err = {k: abs(res[k]["tau"] / ref - 1) for k in res if k != "PoreSpy"}
     out = []
@@ -292,47 +292,38 @@ def _rows(name: str, t: dict, res: dict, repeats: int, diag: dict) -> list[dict]
         )
     peers = [k for k in t if k.startswith(("TauFactor", "PoreSpy"))]
     for key in peers:
+        note = f"median of {repeats}" + (f"; error {err[key]:.1e}" if key in err else "")
+        out.append(row(name, f"time {key}", t[key], "s", note=note))
+    ours_keys = [k for k in t if "ours" in k]
+    if not peers:
+        out += [
+            row(
+                name,
+                f"time {k}",
+                t[k],
+                "s",
+                note="no peer installed (pip install -r envs/bench-requirements.txt)",
+            )
+            for k in ours_keys
+        ]
+        return out
+    fastest = min(peers, key=t.get)
+    for key in ours_keys:
+        speedup = t[fastest] / t[key]
+        ok = speedup >= TARGET_SPEEDUP
+        note = f"{res[key]['iterations']} CG iterations; error {err[key]:.1e}"
+        if fastest in err:
+            as_good = err[key] <= err[fastest]
+            note += f" ({'<=' if as_good else '>'} {fastest}'s {err[fastest]:.1e})"
+        if key.startswith("what-if"):
+            note += "; not the shipped configuration"
+        if not ok:
+            note += f"; target missed: needs {TARGET_SPEEDUP / speedup:.1f}x more speed"
         out.append(
             row(
                 name,
                 f"time {key}",
                 t[key],
-                "s",
-                note=f"median of {repeats}; error {err[key]:.1e}"
-                if key in err
-                else f"median of {repeats}",
-            )
-        )
-    if not peers:
-        out.append(
-            row(
-                name,
-                "time ours tol 1e-8",
-                t["ours tol 1e-8"],
-                "s",
-                note="no peer installed (pip install -r envs/bench-requirements.txt)",
-            )
-        )
-        return out
-    fastest = min(peers, key=t.get)
-    ours_t = {k: t[k] for k in ("ours tol 1e-8", "ours tol 1e-6")} | diag
-    for key, value in ours_t.items():
-        speedup = t[fastest] / value
-        ok = speedup >= TARGET_SPEEDUP
-        note = (
-            f"{res[key]['iterations']} CG iterations; error {err[key]:.1e}"
-            if key in res
-            else "diagnostic (child process; not the shipped configuration)"
-        )
-        if fastest in err:
-            note += f"; {fastest} error {err[fastest]:.1e}"
-        if not ok:
-            note += f"; missed: {speedup:.2f}x, needs {TARGET_SPEEDUP / speedup:.1f}x more"
-        out.append(
-            row(
-                name,
-                f"time {key}",
-                value,
                 "s",
                 f"fastest peer ({fastest})",
                 t[fastest],
@@ -349,15 +340,19 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="one 40^3 packing, one repeat")
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--sizes", type=int, nargs="+", default=[100, 200, 300])
+    ap.add_argument(
+        "--sizes", type=int, nargs="*", default=[100, 200, 300], help="none: the section only"
+    )
     ap.add_argument("--out", type=Path, default=ROOT / "bench/out/solver.json")
     ap.add_argument("--torch-threads", type=int, nargs="+", default=[1])
     ap.add_argument("--diagnose", help=argparse.SUPPRESS)
+    ap.add_argument("--tol", type=float, default=1e-8, help=argparse.SUPPRESS)
+    ap.add_argument("--coarse", help=argparse.SUPPRESS)
     args = ap.parse_args()
     sizes = [40] if args.quick else args.sizes
     repeats = 1 if args.quick else args.repeats
     if args.diagnose:
-        diagnose(args.diagnose, args.quick, sizes, repeats)
+        diagnose(args.diagnose, args.quick, sizes, args.tol, args.coarse)
         return
     child = ["--quick"] if args.quick else ["--sizes", *map(str, sizes)]
     run(args.quick, repeats, sizes, args.out, child, args.torch_threads)
