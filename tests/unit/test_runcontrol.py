@@ -115,3 +115,20 @@ def test_mean_overlap_measures_contacts():
     m = runcontrol.mean_overlap(snap)
     assert m["contacts"] == 1
     assert m["mean_overlap_over_reduced_radius"] == pytest.approx(0.1 / 0.5)
+
+
+def test_losing_more_than_the_limit_fails_the_case_with_the_count(tmp_path):
+    plan = {"case": "C", "lost_fraction_limit": 0.01}
+    run = runcontrol.CaseRun(plan, "", tmp_path, tmp_path, [])
+    seg = {
+        "count_in": {"AM": 100, "BC": 900},
+        "count_prefill": {"AM": 0, "BC": 0},
+        "count_out": {"AM": 0, "BC": 0},
+        "atoms": 980,
+        "mass_in": {"AM": 1, "BC": 1},
+        "mass_out": {"AM": 0, "BC": 0},
+    }
+    with pytest.raises(runcontrol.SimulationError, match=r"20 of 1000 particles \(2.0%\)"):
+        run._check_losses({"segments": [seg]})
+    seg["atoms"] = 995
+    run._check_losses({"segments": [seg]})  # 5 lost, within 1 %
