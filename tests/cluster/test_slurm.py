@@ -97,12 +97,17 @@ SMOKE = Study(
 STUDY = SMOKE  # the study this test submits (MOCK: the stand-in of tests/cluster/mockflow)
 
 
-def prepare(dest: Path) -> Path:
-    dest.mkdir(parents=True, exist_ok=True)
-    STUDY.copy(dest)
+def prepare(tmp_path: Path, *names: str) -> list[Path]:
+    """Identical copies of one snapshot of the workflow, one per run."""
+    snapshot = tmp_path / "snapshot"
+    snapshot.mkdir(parents=True)
+    STUDY.copy(snapshot)
     for name, text in STUDY.overlay.items():
-        (dest / name).write_text(text)
-    return dest
+        (snapshot / name).write_text(text)
+    dests = [tmp_path / name for name in names]
+    for dest in dests:
+        shutil.copytree(snapshot, dest, symlinks=True)
+    return dests
 
 
 def snakemake(workdir: Path, *args: str, env: dict | None = None, timeout: float = 2400):
@@ -150,12 +155,12 @@ def slurm_jobs_of(workdir: Path, rule: str, case: str) -> list[str]:
 
 
 def test_smoke_study_on_slurm_matches_local_run(slurm_cluster, tmp_path):
+    local, remote = prepare(tmp_path, "local", "slurm")
+
     # 1. local reference run
-    local = prepare(tmp_path / "local")
     _, t_local = snakemake(local, "--workflow-profile", "profiles/default", *STUDY.args)
 
     # 2. the same study through SLURM; partition from the environment, as a user sets it
-    remote = prepare(tmp_path / "slurm")
     env = {k: v for k, v in os.environ.items() if not k.startswith(("SBATCH_", "SLURM_"))}
     env["SBATCH_PARTITION"] = slurm_cluster.partition
     proc, t_slurm = snakemake(
