@@ -1,5 +1,8 @@
-# Local runs (laptop, workstation, CI): `snakemake --profile profiles/default`.
-# Anything here can be overridden on the command line, e.g. `--cores 8`.
+# Local runs (laptop, workstation, CI). Snakemake applies this file to every
+# run of the workflow as its default workflow profile, so plain `snakemake`
+# uses it; `--workflow-profile profiles/slurm` replaces it on a cluster, and
+# `--workflow-profile none` switches it off. Anything here can be overridden on
+# the command line, e.g. `--cores 8`.
 
 # Two cores by default. The MPI rule `simulate` asks for `threads` equal to its
 # MPI ranks, so `--cores N` never starts more ranks than N.
