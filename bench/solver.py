@@ -124,6 +124,9 @@ def _peer_available(module: str) -> bool:
     return True
 
 
+SKIPPED: list[str] = []
+
+
 def _volumes(quick: bool, sizes: list[int]) -> list[tuple[str, np.ndarray]]:
     volumes: list[tuple[str, np.ndarray]] = []
     labels = None if quick else section_labels()
@@ -132,7 +135,10 @@ def _volumes(quick: bool, sizes: list[int]) -> list[tuple[str, np.ndarray]]:
     for n in sizes:
         # up to ~1 kB per voxel (PoreSpy's network; ours: matrix and AMG hierarchy ~0.3 kB)
         if n**3 * 1e-6 > _available_gib():
-            print(f"skipping {n}^3: {_available_gib():.1f} GiB available")
+            SKIPPED.append(
+                f"{n}^3: ~{n**3 * 1e-6:.0f} GiB estimated, {_available_gib():.0f} available"
+            )
+            print(f"skipping {SKIPPED[-1]}")
             continue
         volumes.append((f"packing {n}^3", np.where(packing(n), voxels.PORE, voxels.AM)))
     return volumes
@@ -223,6 +229,7 @@ def run(
         threads = torch.get_num_threads()
     setup = {
         "volumes": [n for n, _ in volumes],
+        "skipped_for_memory": SKIPPED,
         "repeats": repeats,
         "timing": "median wall time of the whole call (labelling, assembly, setup, solve); "
         "what-if rows: the solve inside a child process, interleaved with the others",
