@@ -16,10 +16,16 @@ written to ``/etc/slurm/slurm.conf`` because job steps started inside a job
 (``srun --mpi=pmix`` of the MPI rule) do not see ``SLURM_CONF``: Snakemake's
 job-step executor strips every ``SLURM_*`` variable but the job id. A
 ``slurm.conf`` not written by this module is never overwritten.
+
+There can be one such cluster per machine (fixed ports, one ``slurm.conf``): a
+machine-wide lock makes a second test session wait until the first one has
+stopped its cluster. A cluster started by hand with ``up`` holds no lock and is
+stopped and started anew by the next test session.
 """
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import shutil
@@ -44,6 +50,9 @@ SLURM_CONF = Path("/etc/slurm/slurm.conf")
 MARKER = "# Written by cathode-dem tests/cluster/slurm_cluster.py; removed when it stops."
 BASE_DIR = Path(os.environ.get("CATHODE_TEST_SLURM_DIR", "/var/tmp/cathode-dem-slurm"))
 MUNGE_SOCKET = Path("/run/munge/munge.socket.2")
+# One cluster per machine (fixed ports, /etc/slurm/slurm.conf): a second test
+# session waits this long for the first one's cluster to stop.
+LOCK_WAIT = float(os.environ.get("CATHODE_TEST_SLURM_WAIT", "3600"))
 NODE = "localhost"
 PARTITION = "debug"
 
@@ -172,6 +181,7 @@ class SlurmCluster:
     cpus: int = 0
     mem_mb: int = 0
     pids: dict[str, int] = field(default_factory=dict)  # daemon name -> PID we started
+    _lock: object = None  # open file holding the machine-wide flock while we run
 
     @property
     def state_file(self) -> Path:
@@ -186,6 +196,7 @@ class SlurmCluster:
         if os.geteuid() != 0:
             raise SlurmUnavailableError("starting slurmctld/slurmd needs root")
         install()
+        self._acquire_lock()
         self._stop_stale()
         if SLURM_CONF.exists() and not SLURM_CONF.read_text().startswith(MARKER):
             raise SlurmUnavailableError(
@@ -209,6 +220,28 @@ class SlurmCluster:
             self.stop()
             raise
         return self
+
+    def _acquire_lock(self) -> None:
+        """Wait until no other process on this machine runs its test cluster."""
+        self.base.mkdir(parents=True, exist_ok=True)
+        handle = open(self.base.parent / f"{self.base.name}.lock", "w")  # noqa: SIM115
+        deadline = time.monotonic() + LOCK_WAIT
+        told = False
+        while True:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                self._lock = handle
+                return
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    handle.close()
+                    raise SlurmUnavailableError(
+                        f"another process has held the test cluster for {LOCK_WAIT:.0f} s"
+                    ) from None
+                if not told:
+                    print("waiting for another session's test SLURM to stop", file=sys.stderr)
+                    told = True
+                time.sleep(5)
 
     def _start_munge(self) -> None:
         if MUNGE_SOCKET.exists() and self._munge_works():
@@ -299,6 +332,8 @@ class SlurmCluster:
                 time.sleep(1)
 
     def stop(self) -> None:
+        if self._lock is None:
+            return  # never started (or another session's cluster): nothing of ours to stop
         self.cancel_jobs()
         for name in ("slurmd", "slurmctld", "munged", "runuser"):
             pid = self.pids.pop(name, None)
@@ -308,9 +343,13 @@ class SlurmCluster:
             SLURM_CONF.unlink()
         if self.state_file.exists():
             self.state_file.unlink()
+        self._lock.close()
+        self._lock = None
 
     def _stop_stale(self) -> None:
-        """Stop daemons a previous, interrupted run of this module left (their PIDs are on file)."""
+        """Stop daemons a previous, interrupted run of this module left (their PIDs are on file).
+
+        Called with the lock held: whoever wrote the file is gone (or was `up`)."""
         if self.state_file.exists():
             try:
                 stale = json.loads(self.state_file.read_text())
@@ -340,6 +379,7 @@ def main(argv: list[str]) -> int:
         return 0
     if argv[1:2] == ["down"]:
         c = SlurmCluster()
+        c._acquire_lock()
         if c.state_file.exists():
             c.pids = json.loads(c.state_file.read_text())
         c.stop()
