@@ -23,6 +23,16 @@ include: "rules/properties.smk"
 include: "rules/figures.smk"
 
 
+# Quick bookkeeping rules run beside snakemake, not as cluster jobs.
+localrules:
+    all,
+    case_matrix,
+    deck,
+    properties_table,
+    properties_summary,
+    run_summary,
+
+
 rule all:
     default_target: True
     input:
