@@ -3,7 +3,6 @@
 import copy
 import shutil
 import subprocess
-import sys
 
 import pytest
 from cathode_dem.config import ConfigError, validate
@@ -198,4 +197,3 @@ def test_snakemake_reports_config_error_without_traceback(tmp_path):
     output = proc.stdout + proc.stderr
     assert "simulation.rayleigh_fraction = 2.0: must be <= 1" in output
     assert "Traceback" not in output
-    assert sys.executable  # the test ran in the project environment
