@@ -5,7 +5,6 @@ Runs on the smoke study (session fixture ``smoke_study`` in conftest.py).
 
 from __future__ import annotations
 
-import os
 import re
 import time
 from pathlib import Path
@@ -48,11 +47,13 @@ def scheduled(workdir: Path, *targets: str) -> dict[str, int]:
 
 
 def edit(path: Path) -> None:
-    """Change the file's content (snakemake ignores a new mtime if the checksum is unchanged)."""
+    """Change the file's content (snakemake ignores a new mtime if the checksum is unchanged).
+
+    The mtime stays the real one: a future mtime makes snakemake reject outputs
+    written before it as clock skew.
+    """
     with open(path, "a") as fh:
         fh.write(f"\n# edited by test_figures_only at {time.time()}\n")
-    later = time.time() + 2
-    os.utime(path, (later, later))
 
 
 def test_smoke_study_is_complete(smoke_study):
