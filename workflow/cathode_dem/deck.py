@@ -11,7 +11,7 @@ run's work folder, so nothing from config reaches the deck as free text.
 
 from __future__ import annotations
 
-from cathode_dem.materials import ATOM_TYPES
+from cathode_dem.materials import ATOM_TYPES, pair_map
 
 TYPE_ORDER = ("AM", "BC", "wall")
 PAIR_STYLE = "model hertz tangential history cohesion sjkr rolling_friction cdt"
@@ -86,10 +86,10 @@ def render_deck(plan: dict) -> str:
         "neigh_modify delay 0",
         _per_type("youngsModulus", mat["youngs_modulus"]),
         _per_type("poissonsRatio", mat["poisson_ratio"]),
-        _pair_matrix("coefficientRestitution", _pairs(mat["restitution"])),
-        _pair_matrix("coefficientFriction", _pairs(mat["friction"])),
-        _pair_matrix("coefficientRollingFriction", _pairs(mat["rolling_friction"])),
-        _pair_matrix("cohesionEnergyDensity", _pairs(mat["cohesion_energy_density"])),
+        _pair_matrix("coefficientRestitution", pair_map(mat["restitution"])),
+        _pair_matrix("coefficientFriction", pair_map(mat["friction"])),
+        _pair_matrix("coefficientRollingFriction", pair_map(mat["rolling_friction"])),
+        _pair_matrix("cohesionEnergyDensity", pair_map(mat["cohesion_energy_density"])),
         f"pair_style gran {PAIR_STYLE}",
         "pair_coeff * *",
         f"timestep {_num(plan['dt'])}",
@@ -185,12 +185,3 @@ def render_deck(plan: dict) -> str:
         "write_dump all custom ${snapshot_out} " + " ".join(SNAPSHOT_COLUMNS),
     ]
     return "\n".join(lines) + "\n"
-
-
-def _pairs(values: dict[str, float]) -> dict[tuple[str, str], float]:
-    """Expand 'A-B' keyed pair values to a symmetric (A, B) map."""
-    out: dict[tuple[str, str], float] = {}
-    for key, value in values.items():
-        a, b = key.split("-")
-        out[(a, b)] = out[(b, a)] = float(value)
-    return out

@@ -71,6 +71,15 @@ def mass_fractions_from_volume(
     return m_am / (m_am + m_bc), m_bc / (m_am + m_bc)
 
 
+def pair_map(values: dict[str, float]) -> dict[tuple[str, str], float]:
+    """Expand config's "A-B" keyed pair values to a symmetric {(A, B): value} map."""
+    out: dict[tuple[str, str], float] = {}
+    for key, value in values.items():
+        a, b = key.split("-")
+        out[(a, b)] = out[(b, a)] = float(value)
+    return out
+
+
 def shear_modulus(youngs_modulus: float, poisson_ratio: float) -> float:
     """G = E / (2 (1 + nu))."""
     return youngs_modulus / (2.0 * (1.0 + poisson_ratio))
@@ -120,10 +129,7 @@ def simulated_materials(
     density_factor = float(reductions["density_factor"])
     cohesion_scale = STUDY_STIFFNESS_DIVISOR / divisor
     densities = {"AM": formulation.am_density, "BC": formulation.bc_density}
-    ced = {}
-    for key, value in cohesion.items():
-        a, b = key.split("-")
-        ced[(a, b)] = ced[(b, a)] = float(value) * cohesion_scale
+    ced = {pair: value * cohesion_scale for pair, value in pair_map(cohesion).items()}
     return SimulatedMaterials(
         diameter={k: float(materials[k]["diameter"]) for k in PARTICLE_TYPES},
         density={k: densities[k] * density_factor for k in PARTICLE_TYPES},

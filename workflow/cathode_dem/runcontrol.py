@@ -28,12 +28,12 @@ from importlib.metadata import version
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from cathode_dem import snapshots as snap_io
 from cathode_dem.deck import THERMO_COLUMNS
 from cathode_dem.io import read_json, write_json
 from cathode_dem.runplan import feed_schedule
+from cathode_dem.structure import contact_pairs
 
 log = logging.getLogger(__name__)
 DECK_NAME = "in.liggghts"
@@ -199,7 +199,7 @@ class CaseRun:
         for sub in ("restart", "dumps", "logs"):
             for f in (self.workdir / sub).iterdir():
                 f.unlink()
-        progress = {"fingerprint": fp, "segments": [], "wall_time_previous_attempts": 0.0}
+        progress = {"fingerprint": fp, "segments": []}
         write_json(self.progress_path, progress)
         return progress
 
@@ -324,9 +324,11 @@ class CaseRun:
         plan = self.plan
         seg_time = plan["segment_steps"] * plan["dt"]
         previous = signal.signal(signal.SIGTERM, self._terminate)
-        stop_reason, metrics = "max_time", {}
+        # a resumed run may already be stationary (killed between its last segment and the end)
+        stationary, metrics = self._steady(progress, seg_time)
+        stop_reason = "steady_state" if stationary else "max_time"
         try:
-            while len(progress["segments"]) < plan["max_segments"]:
+            while not stationary and len(progress["segments"]) < plan["max_segments"]:
                 index = len(progress["segments"])
                 self.run_segment(index, progress)
                 self._check_losses(progress)
@@ -334,7 +336,6 @@ class CaseRun:
                 self._report(progress, seg_time, metrics)
                 if stationary:
                     stop_reason = "steady_state"
-                    break
         finally:
             signal.signal(signal.SIGTERM, previous)
         progress["stop_reason"] = stop_reason
@@ -432,15 +433,10 @@ def volume_fraction_am(masses: dict, densities: dict) -> float | None:
 def mean_overlap(snap: dict) -> dict:
     """Measured particle-particle overlaps over reduced radius in a snapshot."""
     x, r = snap["x"], snap["radius"]
-    if len(r) < 2:
-        return {"contacts": 0, "mean_overlap_over_reduced_radius": None}
-    pairs = cKDTree(x).query_pairs(2.0 * float(r.max()), output_type="ndarray")
-    d = np.linalg.norm(x[pairs[:, 0]] - x[pairs[:, 1]], axis=1)
-    ri, rj = r[pairs[:, 0]], r[pairs[:, 1]]
-    overlap = ri + rj - d
+    i, j = contact_pairs(x, r, 0.0)
+    overlap = r[i] + r[j] - np.linalg.norm(x[i] - x[j], axis=1)
     touching = overlap > 0
-    reduced = ri * rj / (ri + rj)
-    ratio = overlap[touching] / reduced[touching]
+    ratio = overlap[touching] / (r[i] * r[j] / (r[i] + r[j]))[touching]
     return {
         "contacts": int(touching.sum()),
         "mean_overlap_over_reduced_radius": float(ratio.mean()) if ratio.size else None,
