@@ -15,10 +15,9 @@ from typing import Any
 
 import h5py
 import numpy as np
-import pyvista as pv
-from vtkmodules.vtkIOXML import vtkXMLPolyDataWriter
 
 from cathode_dem.io import atomic_path
+from cathode_dem.snapshots import write_particles_vtk
 
 #: Arrays of a particle set, in the order they are stored.
 PARTICLE_KEYS = ("ids", "types", "x", "v", "radius")
@@ -104,15 +103,11 @@ def write_section_vtk(path: str | os.PathLike[str], section: dict) -> None:
     """Write the section as a ``.vtp`` point cloud (arrays id, type, radius, velocity)."""
     if not str(path).endswith(".vtp"):
         raise ValueError(f"{path}: the section point cloud is written as .vtp")
-    cloud = pv.PolyData(np.asarray(section["x"], dtype=float))
-    cloud.point_data["id"] = np.asarray(section["ids"])
-    cloud.point_data["type"] = np.asarray(section["types"])
-    cloud.point_data["radius"] = np.asarray(section["radius"], dtype=float)
-    cloud.point_data["velocity"] = np.asarray(section["v"], dtype=float)
-    writer = vtkXMLPolyDataWriter()
-    writer.SetInputData(cloud)
-    writer.SetDataModeToBinary()
-    with atomic_path(path) as tmp:
-        writer.SetFileName(str(tmp))
-        if writer.Write() != 1:
-            raise OSError(f"VTK could not write {path}")
+    particles = {
+        "x": section["x"],
+        "radius": section["radius"],
+        "type": section["types"],
+        "id": section["ids"],
+        "v": section["v"],
+    }
+    write_particles_vtk(path, particles)

@@ -82,9 +82,20 @@ def write_particles_vtk(path: str | os.PathLike[str], snap: dict) -> None:
     cloud["type"] = np.asarray(snap["type"], dtype=np.int32)
     cloud["id"] = np.asarray(snap["id"])
     cloud["velocity"] = np.asarray(snap["v"], dtype=np.float64)
+    write_vtp(path, cloud)
+
+
+def write_vtp(path: str | os.PathLike[str], poly) -> None:
+    """Write a VTK PolyData as binary XML (.vtp), atomically."""
+    from vtkmodules.vtkIOXML import vtkXMLPolyDataWriter
+
+    writer = vtkXMLPolyDataWriter()
+    writer.SetInputData(poly)
+    writer.SetDataModeToBinary()
     with atomic_path(path) as tmp:
-        cloud.save(str(tmp.with_suffix(".vtp")))
-        os.replace(tmp.with_suffix(".vtp"), tmp)
+        writer.SetFileName(str(tmp))
+        if writer.Write() != 1:
+            raise OSError(f"VTK could not write {path}")
 
 
 def write_pvd(path: str | os.PathLike[str], entries: list[tuple[float, str]]) -> None:
@@ -119,22 +130,18 @@ def write_walls_vtk(geometry_dir: Path, vtk_dir: Path, screws: dict, snaps: list
         pv.read(str(geometry_dir / f)) for n, f in geometry["meshes"].items() if n not in screws
     ]
     merged = walls[0].merge(walls[1:]) if len(walls) > 1 else walls[0]
-    with atomic_path(vtk_dir / "walls.vtp") as tmp:
-        merged.extract_surface(algorithm="dataset_surface").save(str(tmp.with_suffix(".vtp")))
-        os.replace(tmp.with_suffix(".vtp"), tmp)
+    write_vtp(vtk_dir / "walls.vtp", merged.extract_surface(algorithm="dataset_surface"))
+    meshes = {name: pv.read(str(geometry_dir / f"{name}.stl")) for name in screws}
+    axes = {name: np.asarray(geometry["screws"][name]["axis"], dtype=float) for name in screws}
     entries = []
     for k, snap in enumerate(snaps):
         angles = json.loads(snap["screw_angles"])
-        parts = []
-        for name, screw in screws.items():
-            mesh = pv.read(str(geometry_dir / f"{name}.stl"))
-            axis = np.asarray(geometry["screws"][name]["axis"], dtype=float)
-            parts.append(mesh.rotate_vector(axis, np.degrees(angles[name]), point=screw["origin"]))
+        parts = [
+            meshes[name].rotate_vector(axes[name], np.degrees(angles[name]), point=s["origin"])
+            for name, s in screws.items()
+        ]
         name = f"screws_{k:04d}.vtp"
-        with atomic_path(vtk_dir / name) as tmp:
-            parts[0].merge(parts[1:]).extract_surface(algorithm="dataset_surface").save(
-                str(tmp.with_suffix(".vtp"))
-            )
-            os.replace(tmp.with_suffix(".vtp"), tmp)
+        merged_screws = parts[0].merge(parts[1:])
+        write_vtp(vtk_dir / name, merged_screws.extract_surface(algorithm="dataset_surface"))
         entries.append((snap["time"], name))
     return entries
