@@ -59,8 +59,10 @@ def test_sigterm_to_snakemake_then_rerun_incomplete(tmp_path):
     _wait_for_segments(repo, proc, 2)
     os.killpg(proc.pid, signal.SIGTERM)
     proc.communicate(timeout=120)
-    time.sleep(1.0)
     work = repo / "results/smoke/sim/C/work"
+    deadline = time.monotonic() + 30
+    while _liggghts_pids(work) and time.monotonic() < deadline:
+        time.sleep(0.5)
     assert not _liggghts_pids(work), "LIGGGHTS kept running after snakemake stopped"
     before = _segments(work / "progress.json")
     assert not (repo / TARGET).exists()

@@ -390,6 +390,11 @@ class CaseRun:
     def _terminate(self, signum, frame):  # noqa: ARG002
         if self._child is not None and self._child.poll() is None:
             self._child.terminate()
+            try:  # leave only once LIGGGHTS (and its MPI launcher) is gone
+                self._child.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                self._child.kill()
+                self._child.wait()
         raise SystemExit(f"terminated by signal {signum}; resume by re-running the workflow")
 
 
