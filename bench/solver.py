@@ -30,6 +30,7 @@ from common import ROOT, median, row, timed, versions, write_result
 TARGET_AGREEMENT = 0.01
 TARGET_SPEEDUP = 3.0
 TOLS = {"1e-8": 1e-8, "1e-6": 1e-6, "1e-4": 1e-4}  # ours: production tolerance, 2 looser
+PROFILE_TOL = 1e-6
 
 
 def packing(n: int, porosity: float = 0.4, radii: tuple = (8.0, 4.0), seed: int = 0) -> np.ndarray:
@@ -144,38 +145,33 @@ def _volumes(quick: bool, sizes: list[int]) -> list[tuple[str, np.ndarray]]:
     return volumes
 
 
-#: What-if reruns of our solver in a child process (env set before numpy loads).
+#: What-if reruns of our solver in a child process (environment set before start-up).
 WHAT_IF = {
-    "what-if: ours tol 1e-8, OpenBLAS 1 thread": ({"OPENBLAS_NUM_THREADS": "1"}, 1e-8, None),
-    "what-if: ours tol 1e-6, OpenBLAS 1 thread, coarse splu": (
-        {"OPENBLAS_NUM_THREADS": "1"},
+    # glibc hands every large array to mmap and back, so each new temporary of the
+    # solve pays page faults (expensive in this virtual machine); without mmap and
+    # trimming, freed memory is reused
+    "what-if: ours tol 1e-6, glibc malloc without mmap": (
+        {"GLIBC_TUNABLES": "glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=68719476736"},
         1e-6,
-        "splu",
     ),
 }
 
 
-def diagnose(name: str, quick: bool, sizes: list[int], tol: float, coarse: str | None) -> None:
+def diagnose(name: str, quick: bool, sizes: list[int], tol: float) -> None:
     """Child process: one timed solve of volume ``name``, printed as JSON."""
     import json
 
-    if coarse:  # pyamg's coarse solver instead of transport's default (dense pinv)
-        import pyamg
-
-        rs = pyamg.ruge_stuben_solver
-        transport.pyamg.ruge_stuben_solver = lambda *a, **k: rs(*a, coarse_solver=coarse, **k)
     labels = dict(_volumes(quick, sizes))[name]
     t, res = timed(lambda: ours(labels, tol))
     print("DIAGNOSE " + json.dumps(res | {"time": t}))
 
 
-def _child(name: str, args: list[str], env: dict, tol: float, coarse: str | None) -> dict:
+def _child(name: str, args: list[str], env: dict, tol: float) -> dict:
     import json
     import subprocess
     import sys
 
     cmd = [sys.executable, __file__, "--diagnose", name, "--tol", str(tol), *args]
-    cmd += ["--coarse", coarse] if coarse else []
     res = subprocess.run(cmd, env=os.environ | env, capture_output=True, text=True)
     line = [ln for ln in res.stdout.splitlines() if ln.startswith("DIAGNOSE ")]
     if not line:
@@ -209,8 +205,8 @@ def run(
             )
         if has_ps:
             runs["PoreSpy"] = lambda p=pore: porespy(p)
-        for key, (env, tol, coarse) in WHAT_IF.items():
-            runs[key] = lambda n=name, e=env, t=tol, c=coarse: _child(n, child_args, e, t, c)
+        for key, (env, tol) in WHAT_IF.items():
+            runs[key] = lambda n=name, e=env, t=tol: _child(n, child_args, e, t)
         times: dict[str, list[float]] = {k: [] for k in runs}
         results: dict[str, dict] = {}
         for _ in range(repeats):  # interleaved, so load changes hit every solver alike
@@ -219,7 +215,7 @@ def run(
                 t, results[key] = timed(fn)
                 times[key].append(results[key].pop("time", t))  # a child's own solve time
                 print(f"{name}: {key} {times[key][-1]:.2f} s {results[key]}", flush=True)
-        profiles[name] = profile_ours(labels, 1e-8)
+        profiles[name] = profile_ours(labels, PROFILE_TOL)
         rows += _rows(name, {k: median(v) for k, v in times.items()}, results, repeats)
     peers = versions(["taufactor", "torch", "porespy", "openpnm"])
     threads = "?"
@@ -235,10 +231,12 @@ def run(
         "what-if rows: the solve inside a child process, interleaved with the others",
         "conventions": {
             "ours": "Dirichlet on the outer faces of the first/last layers (half-cell "
-            "conductance); tau = total porosity / D_eff; tortuosity_factor_percolating "
-            "uses the percolating porosity; CG stops at ||b - Ax|| <= tol ||b||; "
-            "scipy sparse and pyamg single-threaded, OpenBLAS (pyamg's dense pinv coarse "
-            "solver) with its default thread count",
+            "conductance); tau = total porosity / D_eff with D_eff from the dissipation "
+            "of the computed potential (error quadratic in the potential error); "
+            "tortuosity_factor_percolating uses the percolating porosity; flexible CG "
+            "stops at ||b - Ax|| <= tol ||b||; K-cycle of 2x2x2 aggregation multigrid in "
+            "float32, Gauss-Seidel smoothing (pyamg kernel), single-threaded; numpy "
+            "dot products through OpenBLAS with its default thread count",
             "TauFactor": "Solver(device='cpu'), defaults: ghost layers outside the first/"
             "last layers at +-0.5 with a half-cell conductance (same as ours), tau = total "
             "volume fraction / D_rel; SOR, float32, stops when the layer fluxes differ by "
@@ -253,7 +251,7 @@ def run(
         },
         "error": "relative difference from our tol 1e-8 solve of the same volume "
         "(same discrete problem for ours and TauFactor)",
-        "profile_ours_tol_1e-8_seconds": profiles,
+        f"profile_ours_tol_{PROFILE_TOL:g}_seconds": profiles,
         "peers_missing": [k for k, v in peers.items() if v is None],
         "versions": versions(["numpy", "scipy", "pyamg"]) | peers,
     }
@@ -317,15 +315,11 @@ def _rows(name: str, t: dict, res: dict, repeats: int) -> list[dict]:
     fastest = min(peers, key=t.get)
     for key in ours_keys:
         speedup = t[fastest] / t[key]
-        ok = speedup >= TARGET_SPEEDUP
         note = f"{res[key]['iterations']} CG iterations; error {err[key]:.1e}"
         if fastest in err:
-            as_good = err[key] <= err[fastest]
-            note += f" ({'<=' if as_good else '>'} {fastest}'s {err[fastest]:.1e})"
+            note += f" ({'<=' if err[key] <= err[fastest] else '>'} {fastest}'s {err[fastest]:.1e})"
         if key.startswith("what-if"):
             note += "; not the shipped configuration"
-        if not ok:
-            note += f"; target missed: needs {TARGET_SPEEDUP / speedup:.1f}x more speed"
         out.append(
             row(
                 name,
@@ -334,12 +328,36 @@ def _rows(name: str, t: dict, res: dict, repeats: int) -> list[dict]:
                 "s",
                 f"fastest peer ({fastest})",
                 t[fastest],
-                f"peer/ours >= {TARGET_SPEEDUP:g}",
-                ok,
-                note,
+                note=note,
                 ratio=speedup,
             )
         )
+    # the target: our loosest shipped tolerance that is at least as accurate as the peer
+    shipped = [k for k in ours_keys if not k.startswith("what-if")]
+    as_good = [k for k in shipped if err[k] <= err.get(fastest, np.inf)]
+    key = max(as_good, key=lambda k: TOLS[k.split()[-1]]) if as_good else min(shipped, key=t.get)
+    speedup = t[fastest] / t[key]
+    ok = speedup >= TARGET_SPEEDUP and bool(as_good)
+    note = f"{key} (error {err[key]:.1e}"
+    note += f" vs {fastest}'s {err[fastest]:.1e})" if fastest in err else ")"
+    if not as_good:
+        note += "; no tolerance of ours was as accurate as the peer"
+    if speedup < TARGET_SPEEDUP:
+        note += f"; target missed: needs {TARGET_SPEEDUP / speedup:.1f}x more speed"
+    out.append(
+        row(
+            name,
+            "speed-up at equal accuracy",
+            t[key],
+            "s",
+            f"fastest peer ({fastest})",
+            t[fastest],
+            f"peer/ours >= {TARGET_SPEEDUP:g}",
+            ok,
+            note,
+            ratio=speedup,
+        )
+    )
     return out
 
 
@@ -354,12 +372,11 @@ def main() -> None:
     ap.add_argument("--torch-threads", type=int, nargs="+", default=[1])
     ap.add_argument("--diagnose", help=argparse.SUPPRESS)
     ap.add_argument("--tol", type=float, default=1e-8, help=argparse.SUPPRESS)
-    ap.add_argument("--coarse", help=argparse.SUPPRESS)
     args = ap.parse_args()
     sizes = [40] if args.quick else args.sizes
     repeats = 1 if args.quick else args.repeats
     if args.diagnose:
-        diagnose(args.diagnose, args.quick, sizes, args.tol, args.coarse)
+        diagnose(args.diagnose, args.quick, sizes, args.tol)
         return
     child = ["--quick"] if args.quick else ["--sizes", *map(str, sizes)]
     run(args.quick, repeats, sizes, args.out, child, args.torch_threads)

@@ -55,9 +55,11 @@ def test_high_contrast_random_medium_matches_direct_solve():
     res = transport.effective_conductivity(sigma, H, TOL)
     assert res.residual <= TOL
     mask = transport.percolating_mask(sigma > 0)
-    matrix, rhs, (inlet, g_in, _, _) = transport._assemble(sigma, mask)
-    phi = spla.spsolve(matrix.tocsc(), rhs)
-    exact = g_in @ (1.0 - phi[inlet]) * 14 / 100
+    _, fine, g_in, _ = transport.system(np.where(mask, sigma, 0.0))
+    rhs = np.zeros(fine.matrix.shape[0])
+    rhs[: g_in.size] = g_in
+    phi = spla.spsolve(fine.matrix.tocsc(), rhs)
+    exact = g_in @ (1.0 - phi[: g_in.size]) * 14 / 100
     assert res.sigma_eff == pytest.approx(exact, rel=1e-7)
     assert res.flux_imbalance < 1e-7
 

@@ -220,7 +220,7 @@ def compute_properties(section: dict, cylinder: dict, params: dict) -> dict:
             "diffusion": pore["result"].iterations,
             "electrical": elec.iterations,
         },
-        "solver_method": transport.METHOD,
+        "solver_method": {"diffusion": pore["result"].method, "electrical": elec.method},
         "n_particles": int(types.size),
         "n_particles_by_type": {"AM": int((types == 1).sum()), "BC": int((types == 2).sum())},
         "resolution_study": None,

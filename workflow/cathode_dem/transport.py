@@ -6,14 +6,20 @@ non-conducting phases and the cylinder wall carry no flux). Potential 1 and 0 ar
 imposed on the outer faces of the first and last layers through a half-cell
 conductance ``2 s``. Only cells of face-connected clusters touching both ends
 enter the system (dead ends and islands carry no flux and would make it
-singular). The SPD system is solved by conjugate gradients preconditioned with
-one V-cycle of classical (Ruge-Stuben) AMG from pyamg, symmetric Gauss-Seidel
-smoothing. Classical strength (relative to a row's largest coupling) and
-Gauss-Seidel do not see the absolute conductivity of a region, so contrasts up
-to 1e9 cost no extra iterations (17-35 on filament images, measured; smoothed
-aggregation, even Jacobi-scaled, needed 16 to 190 depending on the contrast).
-CG stops on ``||b - A x|| / ||b|| <= tol``; float64 limits the accuracy to
-about machine epsilon times the contrast.
+singular). The SPD system is solved by flexible CG in float64. With one
+conductivity value (the pore problem) it is preconditioned by a K-cycle of
+2 x 2 x 2 aggregation multigrid in float32 (``cathode_dem.multigrid``: the coarse
+levels are built by summing face conductances, so set-up costs a few array
+passes); with several phases by classical AMG (see ``_preconditioner``). CG stops
+on ``||b - A x|| / ||b|| <= tol``; float64 limits the accuracy to about machine
+epsilon times the conductivity contrast.
+
+The flux is the dissipation ``sum g (phi_i - phi_j)^2`` of the computed potential
+(over all faces, boundary faces included) for the unit potential difference,
+``sum g_in - 2 b.phi + phi.A phi``. By the minimum-dissipation principle it bounds
+the exact flux from above and its error is ``e.A e``, quadratic in the potential
+error ``e``: at ``tol`` 1e-6 it is ~1e-10 relative on the test volumes, where the
+inlet or outlet flux alone is off by ~5e-5.
 """
 
 from __future__ import annotations
@@ -22,13 +28,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pyamg
-import scipy.sparse as sp
 from scipy import ndimage
 
+from cathode_dem import multigrid
 from cathode_dem.voxels import AM, BC, OUTSIDE, PORE
 
 METHOD = (
-    "PCG, preconditioned by one pyamg Ruge-Stuben AMG V-cycle (symmetric Gauss-Seidel), float64"
+    "flexible CG (float64), preconditioned by a K-cycle of 2x2x2 aggregation multigrid "
+    "(Gauss-Seidel smoothing, float32)"
+)
+METHOD_MULTIPHASE = (
+    "flexible CG (float64), preconditioned by a pyamg Ruge-Stuben AMG V-cycle "
+    "(symmetric Gauss-Seidel)"
 )
 
 
@@ -39,7 +50,7 @@ class TransportResult:
     ``sigma_eff = I L / (A dV)`` with ``A`` the area of the domain cross-section
     (the non-OUTSIDE cells of a layer, i.e. the filament cross-section), ``L`` the
     grid length, ``dV = 1``. ``flux`` is the total flux ``I`` (input units x m)
-    through the inlet face for a unit potential difference, ``flux_imbalance``
+    for a unit potential difference (the dissipation estimate), ``flux_imbalance``
     ``|I_in - I_out| / I_in``. ``potential`` is NaN outside the percolating cells.
     """
 
@@ -58,64 +69,43 @@ class TransportResult:
 
 def percolating_mask(conducting: np.ndarray) -> np.ndarray:
     """Cells of face-connected clusters of ``conducting`` that touch both end layers."""
-    clusters, _ = ndimage.label(conducting)
-    both = np.intersect1d(clusters[0], clusters[-1])
-    return np.isin(clusters, both[both > 0])
+    clusters, count = ndimage.label(conducting)
+    spanning = np.zeros(count + 1, dtype=bool)
+    spanning[np.intersect1d(clusters[0], clusters[-1])] = True
+    spanning[0] = False
+    return spanning[clusters]
 
 
-def _assemble(sigma: np.ndarray, mask: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray, tuple]:
-    """Matrix, right-hand side and the inlet/outlet boundary terms (conductances / voxel size)."""
-    n = int(mask.sum())
-    index = np.full(sigma.shape, -1, dtype=np.int64)
-    index[mask] = np.arange(n)
-    s = np.where(mask, sigma, 0.0)
-    rows, cols, vals = [], [], []
-    diag = np.zeros(n)
-    for axis in range(3):
-        lo = [slice(None)] * 3
-        hi = [slice(None)] * 3
-        lo[axis], hi[axis] = slice(None, -1), slice(1, None)
-        a, b = s[tuple(lo)], s[tuple(hi)]
-        connected = (a > 0) & (b > 0)
-        g = 2.0 * a[connected] * b[connected] / (a[connected] + b[connected])
-        i, j = index[tuple(lo)][connected], index[tuple(hi)][connected]
-        rows += [i, j]
-        cols += [j, i]
-        vals += [-g, -g]
-        diag += np.bincount(i, g, n) + np.bincount(j, g, n)
-    inlet, outlet = index[0][mask[0]], index[-1][mask[-1]]
-    g_in, g_out = 2.0 * s[0][mask[0]], 2.0 * s[-1][mask[-1]]
-    diag += np.bincount(inlet, g_in, n) + np.bincount(outlet, g_out, n)
-    rhs = np.bincount(inlet, g_in, n)
-    rows.append(np.arange(n))
-    cols.append(np.arange(n))
-    vals.append(diag)
-    matrix = sp.csr_matrix(
-        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)
-    )
-    return matrix, rhs, (inlet, g_in, outlet, g_out)
+def system(sigma: np.ndarray) -> tuple[multigrid.Grid, multigrid.Level, np.ndarray, np.ndarray]:
+    """Face grid, fine level (matrix) and inlet/outlet conductances of the problem.
+
+    ``sigma`` must be zero outside the percolating cells, which are then exactly the
+    fine level's unknowns in C order: the first-layer cells come first (their inlet
+    conductances ``g_in`` are the right-hand side), the last-layer cells last
+    (``g_out``).
+    """
+    grid = multigrid.face_grid(sigma)
+    fine = multigrid.assemble(grid)
+    return grid, fine, grid.inlet[fine.active[0]], grid.outlet[fine.active[-1]]
 
 
-def _pcg(matrix, rhs, preconditioner, tol, maxiter):
-    """Preconditioned CG from zero; stop when ``||r|| <= tol ||rhs||`` (recursive residual)."""
-    x = np.zeros_like(rhs)
-    r = rhs.copy()
-    target = tol * np.linalg.norm(rhs)
-    z = preconditioner @ r
-    p = z.copy()
-    rz = r @ z
-    for iteration in range(1, maxiter + 1):
-        q = matrix @ p
-        alpha = rz / (p @ q)
-        x += alpha * p
-        r -= alpha * q
-        if np.linalg.norm(r) <= target:
-            return x, iteration
-        z = preconditioner @ r
-        rz_new = r @ z
-        p = z + (rz_new / rz) * p
-        rz = rz_new
-    return x, maxiter
+def _preconditioner(grid: multigrid.Grid, fine: multigrid.Level, uniform: bool):
+    """The preconditioner's ``apply`` and its description.
+
+    One conductivity value (the pore problem): the aggregation K-cycle. Several
+    phases (the electrical problem, contrast up to 1e7): geometric 2 x 2 x 2
+    aggregates straddle the phase boundaries and need hundreds of iterations, so a
+    classical AMG V-cycle (pyamg Ruge-Stuben, symmetric Gauss-Seidel), whose
+    coarsening follows the strong couplings, is used instead.
+    """
+    if uniform:
+        kcycle = multigrid.KCyclePreconditioner(multigrid.hierarchy(grid, fine))
+        return kcycle.apply, METHOD
+    smoother = ("gauss_seidel", {"sweep": "symmetric"})
+    amg = pyamg.ruge_stuben_solver(
+        fine.matrix, presmoother=smoother, postsmoother=smoother, max_coarse=500
+    ).aspreconditioner(cycle="V")
+    return amg.matvec, METHOD_MULTIPHASE
 
 
 def effective_conductivity(
@@ -147,24 +137,26 @@ def effective_conductivity(
             0.0, 0.0, 0.0, 0.0, 0, "none: no percolating cluster", 0.0, 0, area, length, potential
         )
     scale = sigma[mask].max()
-    matrix, rhs, (inlet, g_in, outlet, g_out) = _assemble(sigma / scale, mask)
-    smoother = ("gauss_seidel", {"sweep": "symmetric"})
-    amg = pyamg.ruge_stuben_solver(
-        matrix, presmoother=smoother, postsmoother=smoother, max_coarse=500
-    )
-    phi, iterations = _pcg(matrix, rhs, amg.aspreconditioner(cycle="V"), tol, maxiter)
-    residual = float(np.linalg.norm(rhs - matrix @ phi) / np.linalg.norm(rhs))
-    flux_in = float(g_in @ (1.0 - phi[inlet]))
-    flux_out = float(g_out @ phi[outlet])
-    flux = 0.5 * (flux_in + flux_out)
-    potential[mask] = phi
+    values = sigma[mask]
+    grid, fine, g_in, g_out = system(np.where(mask, sigma / scale, 0.0))
+    matrix = fine.matrix
+    rhs = np.zeros(matrix.shape[0])
+    rhs[: g_in.size] = g_in
+    preconditioner, method = _preconditioner(grid, fine, values.min() == values.max())
+    phi, iterations = multigrid.flexible_cg(matrix, rhs, preconditioner, tol, maxiter)
+    a_phi = matrix @ phi
+    residual = float(np.linalg.norm(rhs - a_phi) / np.linalg.norm(rhs))
+    flux_in = float(g_in @ (1.0 - phi[: g_in.size]))
+    flux_out = float(g_out @ phi[phi.size - g_out.size :])
+    flux = float(g_in.sum() - 2.0 * (rhs @ phi) + phi @ a_phi)
+    potential[fine.active] = phi
     return TransportResult(
         sigma_eff=float(scale * flux * length / (area / voxel_size)),
         flux=float(scale * voxel_size * flux),
         flux_imbalance=abs(flux_in - flux_out) / flux_in,
         residual=residual,
         iterations=iterations,
-        method=METHOD,
+        method=method,
         percolating_fraction=float(fraction),
         percolating_cells=n,
         cross_section_area=float(area),
