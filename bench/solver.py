@@ -134,7 +134,7 @@ def _volumes(quick: bool, sizes: list[int]) -> list[tuple[str, np.ndarray]]:
     if labels is not None:
         volumes.append((f"section C {'x'.join(map(str, labels.shape))}", labels))
     for n in sizes:
-        # up to ~1 kB per voxel (PoreSpy's network; ours: matrix and AMG hierarchy ~0.3 kB)
+        # up to ~1 kB per voxel (PoreSpy's network; ours: stencil, matrix and hierarchy ~0.2 kB)
         if n**3 * 1e-6 > _available_gib():
             SKIPPED.append(
                 f"{n}^3: ~{n**3 * 1e-6:.0f} GiB estimated, {_available_gib():.0f} available"
