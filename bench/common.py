@@ -8,6 +8,7 @@ same run: ``{"case", "figure", "value", "unit", "baseline", "baseline_value",
 
 from __future__ import annotations
 
+import datetime as dt
 import json
 import os
 import platform
@@ -108,10 +109,12 @@ def row(
 
 
 def write_result(path: Path, name: str, title: str, setup: dict, rows: list[dict]) -> None:
-    """Write one benchmark's result file (atomically)."""
+    """Write one benchmark's result file (atomically), stamped with the time it ends."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp")
-    tmp.write_text(
-        json.dumps({"name": name, "title": title, "setup": setup, "rows": rows}, indent=1)
+    measured = f"{dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC, load average " + ", ".join(
+        f"{x:.1f}" for x in os.getloadavg()
     )
+    result = {"name": name, "title": title, "measured": measured, "setup": setup, "rows": rows}
+    tmp.write_text(json.dumps(result, indent=1))
     tmp.replace(path)

@@ -58,7 +58,7 @@ def render(results: list[dict], failures: dict[str, str], args: argparse.Namespa
         "",
     ]
     for res in results:
-        lines += [f"## {res['title']}", ""]
+        lines += [f"## {res['title']}", "", f"Measured {res['measured']}.", ""]
         lines += [
             "| case | figure | value | unit | baseline | baseline value | ratio | target "
             "| met | note |",
@@ -136,6 +136,11 @@ def main() -> None:
                 failures[name] = proc.stderr or f"exit code {proc.returncode}"
                 continue
         merged = json.loads(out.read_text())
+        # files written before results carried their time: the file's own time
+        merged.setdefault(
+            "measured",
+            f"{dt.datetime.fromtimestamp(out.stat().st_mtime, dt.UTC):%Y-%m-%d %H:%M} UTC",
+        )
         for path in extra:
             more = json.loads(path.read_text())
             merged["rows"] = more["rows"] + merged["rows"]
