@@ -158,10 +158,11 @@ WHAT_IF = {
 
 
 def diagnose(name: str, quick: bool, sizes: list[int], tol: float) -> None:
-    """Child process: one timed solve of volume ``name``, printed as JSON."""
+    """Child process: a warm-up and one timed solve of volume ``name``, printed as JSON."""
     import json
 
     labels = dict(_volumes(quick, sizes))[name]
+    ours(labels, tol)  # warm, like the in-process rows: lazy imports, allocator state
     t, res = timed(lambda: ours(labels, tol))
     print("DIAGNOSE " + json.dumps(res | {"time": t}))
 
