@@ -126,19 +126,26 @@ def _peer_available(module: str) -> bool:
 
 
 SKIPPED: list[str] = []
+#: Peak memory per voxel: PoreSpy's pore network ~1 kB (estimate); ours 0.19 kB and
+#: TauFactor 0.11 kB (peak RSS of a 200^3 solve, measured), run one after the other.
+GIB_PER_VOXEL = {"PoreSpy": 1e-6, "ours": 2e-7}
 
 
-def _volumes(quick: bool, sizes: list[int]) -> list[tuple[str, np.ndarray]]:
+def _memory_note(voxels: int, who: str) -> str:
+    return (
+        f"{who} ~{voxels * GIB_PER_VOXEL[who]:.0f} GiB estimated, "
+        f"{_available_gib():.0f} GiB available"
+    )
+
+
+def _volumes(quick: bool, sizes: list[int], section: bool) -> list[tuple[str, np.ndarray]]:
     volumes: list[tuple[str, np.ndarray]] = []
-    labels = None if quick else section_labels()
+    labels = section_labels() if section and not quick else None
     if labels is not None:
         volumes.append((f"section C {'x'.join(map(str, labels.shape))}", labels))
     for n in sizes:
-        # up to ~1 kB per voxel (PoreSpy's network; ours: stencil, matrix and hierarchy ~0.2 kB)
-        if n**3 * 1e-6 > _available_gib():
-            SKIPPED.append(
-                f"{n}^3: ~{n**3 * 1e-6:.0f} GiB estimated, {_available_gib():.0f} available"
-            )
+        if n**3 * GIB_PER_VOXEL["ours"] > _available_gib():
+            SKIPPED.append(f"{n}^3: {_memory_note(n**3, 'ours')}")
             print(f"skipping {SKIPPED[-1]}")
             continue
         volumes.append((f"packing {n}^3", np.where(packing(n), voxels.PORE, voxels.AM)))
@@ -157,11 +164,11 @@ WHAT_IF = {
 }
 
 
-def diagnose(name: str, quick: bool, sizes: list[int], tol: float) -> None:
+def diagnose(name: str, quick: bool, sizes: list[int], section: bool, tol: float) -> None:
     """Child process: a warm-up and one timed solve of volume ``name``, printed as JSON."""
     import json
 
-    labels = dict(_volumes(quick, sizes))[name]
+    labels = dict(_volumes(quick, sizes, section))[name]
     ours(labels, tol)  # warm, like the in-process rows: lazy imports, allocator state
     t, res = timed(lambda: ours(labels, tol))
     print("DIAGNOSE " + json.dumps(res | {"time": t}))
@@ -187,13 +194,14 @@ def run(
     out: Path,
     child_args: list[str],
     torch_threads: list[int],
+    section: bool = True,
 ) -> None:
     logging.getLogger("porespy").setLevel(logging.ERROR)
     logging.getLogger("openpnm").setLevel(logging.ERROR)
     warnings.filterwarnings("ignore")
     os.environ.setdefault("TQDM_DISABLE", "1")
     has_tf, has_ps = _peer_available("taufactor"), _peer_available("porespy")
-    volumes = _volumes(quick, sizes)
+    volumes = _volumes(quick, sizes, section)
     if has_tf:
         taufactor(np.ones((8, 8, 8), bool))  # torch start-up outside the timings
     rows, profiles = [], {}
@@ -204,7 +212,10 @@ def run(
             runs[f"TauFactor {k} thread{'s' if k > 1 else ''}"] = lambda p=pore, k=k: taufactor(
                 p, k
             )
-        if has_ps:
+        if has_ps and pore.size * GIB_PER_VOXEL["PoreSpy"] > _available_gib():
+            SKIPPED.append(f"PoreSpy on {name}: {_memory_note(pore.size, 'PoreSpy')}")
+            print(f"skipping {SKIPPED[-1]}")
+        elif has_ps:
             runs["PoreSpy"] = lambda p=pore: porespy(p)
         for key, (env, tol) in WHAT_IF.items():
             runs[key] = lambda n=name, e=env, t=tol: _child(n, child_args, e, t)
@@ -371,16 +382,20 @@ def main() -> None:
     )
     ap.add_argument("--out", type=Path, default=ROOT / "bench/out/solver.json")
     ap.add_argument("--torch-threads", type=int, nargs="+", default=[1])
+    ap.add_argument(
+        "--no-section", action="store_true", help="packings only, not the default study's section"
+    )
     ap.add_argument("--diagnose", help=argparse.SUPPRESS)
     ap.add_argument("--tol", type=float, default=1e-8, help=argparse.SUPPRESS)
     args = ap.parse_args()
     sizes = [40] if args.quick else args.sizes
     repeats = 1 if args.quick else args.repeats
     if args.diagnose:
-        diagnose(args.diagnose, args.quick, sizes, args.tol)
+        diagnose(args.diagnose, args.quick, sizes, not args.no_section, args.tol)
         return
     child = ["--quick"] if args.quick else ["--sizes", *map(str, sizes)]
-    run(args.quick, repeats, sizes, args.out, child, args.torch_threads)
+    child += ["--no-section"] if args.no_section else []
+    run(args.quick, repeats, sizes, args.out, child, args.torch_threads, not args.no_section)
 
 
 if __name__ == "__main__":
