@@ -29,7 +29,7 @@ from common import ROOT, median, row, timed, versions, write_result
 
 TARGET_AGREEMENT = 0.01
 TARGET_SPEEDUP = 3.0
-TOLS = {"1e-8": 1e-8, "1e-6": 1e-6, "1e-4": 1e-4}  # ours: production tolerance, 2 looser
+TOLS = {"1e-8": 1e-8, "1e-6": 1e-6, "1e-4": 1e-4}  # ours: reference, production, looser
 PROFILE_TOL = 1e-6
 
 

@@ -162,7 +162,11 @@ section:
 
 properties:
   voxels_per_bc_diameter: 8
-  solver_tolerance: 1.0e-8
+  # Relative residual at which the transport solves stop. Fluxes come from the
+  # dissipation of the computed potential, whose error is quadratic in the
+  # potential error: 1e-6 puts tortuosity factors within ~1e-9 of a tight solve
+  # (bench/solver.py), far below the voxel-resolution error (~1 %).
+  solver_tolerance: 1.0e-6
   # Electrical conductivities (S/m). LFP is a poor electronic conductor
   # (~1e-7 S/m, carbon-free); the BC phase conducts through its carbon
   # nanofibres (percolated CNF/PP composites: ~1-10 S/m).

@@ -50,7 +50,7 @@ steady_state:
 
 properties:
   voxels_per_bc_diameter: 10
-  solver_tolerance: 1.0e-8
+  solver_tolerance: 1.0e-6
   conductivity_am: 1.0e-7
   conductivity_bc: 1.0
   contact_tolerance: 0.02

@@ -21,7 +21,7 @@ DEFAULT_PARAMS = {
     # two solves fit 2 min and 2 GB for a 60 um x 300 um filament on one core.
     "voxels_per_bc_diameter": 8.0,
     "bc_diameter": 5e-6,  # MODEL.md
-    "solver_tolerance": 1e-8,  # relative residual; flux error far below the voxel error
+    "solver_tolerance": 1e-6,  # relative residual; dissipation flux error ~1e-9 (quadratic)
     # Carbon-free LiFePO4 conducts ~1e-9 S/cm (Chung, Bloking, Chiang, Nat. Mater. 2002).
     "conductivity_am": 1e-7,
     # Percolated carbon-nanofibre/PP composites (~10 vol% CNF): order 1-10 S/m.
