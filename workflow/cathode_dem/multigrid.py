@@ -10,14 +10,19 @@ of sparse matrix products, and every level stays a 7-point grid. Unsmoothed
 aggregation alone gives a weak V-cycle; the K-cycle (two flexible-CG steps per
 coarse level, preconditioned by the next level; Notay & Vassilevski 2008,
 doi:10.1002/nla.542) restores a convergence rate that does not degrade with the
-number of levels. Gauss-Seidel smoothing (pyamg's compiled kernel) adapts to the
-local conductance, so large contrasts between phases cost few extra iterations.
-The outer solver is flexible CG, because the K-cycle is not a fixed linear
-operator.
+number of levels (10-23 iterations to 1e-6..1e-8 on 40^3 to 300^3 pore images,
+measured). Smoothing is Gauss-Seidel (pyamg's compiled kernel). The outer solver
+is flexible CG, because the K-cycle is not a fixed linear operator.
+
+Geometric aggregates ignore the conductance, so the method suits images with one
+conductivity value: where phases of different conductivity meet (contrasts 1e3 to
+1e7 measured) aggregates straddle the boundaries and the iterations grow into the
+hundreds; ``transport`` uses classical AMG for such images.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -200,9 +205,10 @@ class KCyclePreconditioner:
             return self.coarsest.solve(b.astype(np.float64)).astype(self.dtype)
         a, prolongation = self.matrices[depth], self.prolongations[depth]
         n = a.shape[0]
-        # no pre-smoothing (the residual is b itself: no matrix product) and a forward
-        # plus a backward Gauss-Seidel sweep after the coarse correction: as many
-        # outer iterations as one sweep before and one after, at 3/4 of the work
+        # no pre-smoothing (the residual is b itself: no matrix product), then a
+        # forward and a backward Gauss-Seidel sweep after the coarse correction;
+        # measured: fewer outer iterations (10 vs 12 at 100^3) than one sweep before
+        # and one after, and a third less time
         if depth + 1 == len(self.matrices):
             correction = self._cycle(depth + 1, prolongation.T @ b)
         else:
@@ -242,7 +248,11 @@ def _with_dtype(matrix: sp.csr_matrix, dtype: type) -> sp.csr_matrix:
 
 
 def flexible_cg(
-    matrix: sp.csr_matrix, rhs: np.ndarray, preconditioner, tol: float, maxiter: int
+    matrix: sp.csr_matrix,
+    rhs: np.ndarray,
+    preconditioner: Callable[[np.ndarray], np.ndarray],
+    tol: float,
+    maxiter: int,
 ) -> tuple[np.ndarray, int]:
     """Flexible CG, FCG(1), from zero; stop when ``||b - A x|| <= tol ||b||`` (recursive).
 
