@@ -10,9 +10,10 @@ of sparse matrix products, and every level stays a 7-point grid. Unsmoothed
 aggregation alone gives a weak V-cycle; the K-cycle (two flexible-CG steps per
 coarse level, preconditioned by the next level; Notay & Vassilevski 2008,
 doi:10.1002/nla.542) restores a convergence rate that does not degrade with the
-number of levels (10-23 iterations to 1e-6..1e-8 on 40^3 to 300^3 pore images,
-measured). Smoothing is Gauss-Seidel (pyamg's compiled kernel). The outer solver
-is flexible CG, because the K-cycle is not a fixed linear operator.
+number of levels (measured on pore images of 40^3 to 300^3 voxels: 7-13
+iterations to a relative residual of 1e-6, 11-23 to 1e-8). Smoothing is
+Gauss-Seidel (pyamg's compiled kernel). The outer solver is flexible CG, because
+the K-cycle is not a fixed linear operator.
 
 Geometric aggregates ignore the conductance, so the method suits images with one
 conductivity value: where phases of different conductivity meet (contrasts 1e3 to
@@ -208,7 +209,7 @@ class KCyclePreconditioner:
         # no pre-smoothing (the residual is b itself: no matrix product), then a
         # forward and a backward Gauss-Seidel sweep after the coarse correction;
         # measured: fewer outer iterations (10 vs 12 at 100^3) than one sweep before
-        # and one after, and a third less time
+        # and one after, and ~40 % less time
         if depth + 1 == len(self.matrices):
             correction = self._cycle(depth + 1, prolongation.T @ b)
         else:
