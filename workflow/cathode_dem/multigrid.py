@@ -5,15 +5,15 @@ from each cell to its + neighbour along each axis, plus Dirichlet conductances o
 the first and last layers of axis 0. Cells without any conductance are inactive
 and carry no unknown. Coarsening merges 2 x 2 x 2 blocks of cells and sums the
 conductances crossing each coarse face: this is exactly the Galerkin operator
-``P^T A P`` of piecewise-constant aggregation, obtained from array sums instead
-of sparse matrix products, and every level stays a 7-point grid. Unsmoothed
+``P^T A P`` of piecewise-constant aggregation, obtained from array sums instead of
+sparse matrix products, and every level stays a 7-point grid. Unsmoothed
 aggregation alone gives a weak V-cycle; the K-cycle (two flexible-CG steps per
-coarse level, preconditioned by the next level; Notay & Vassilevski 2008,
-doi:10.1002/nla.542) restores a convergence rate that does not degrade with the
-number of levels (measured on pore images of 40^3 to 300^3 voxels: 7-13
-iterations to a relative residual of 1e-6, 11-23 to 1e-8). Smoothing is
-Gauss-Seidel (pyamg's compiled kernel). The outer solver is flexible CG, because
-the K-cycle is not a fixed linear operator.
+coarse level, preconditioned by the next level; Notay & Vassilevski, "Recursive
+Krylov-based multigrid cycles", Numer. Linear Algebra Appl. 2008) restores a
+convergence rate that does not degrade with the number of levels (measured on pore
+images of 40^3 to 300^3 voxels: 7-13 iterations to a relative residual of 1e-6,
+11-23 to 1e-8). Smoothing is Gauss-Seidel (pyamg's compiled kernel). The outer
+solver is flexible CG, because the K-cycle is not a fixed linear operator.
 
 Geometric aggregates ignore the conductance, so the method suits images with one
 conductivity value: where phases of different conductivity meet (contrasts 1e3 to
