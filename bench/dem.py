@@ -260,7 +260,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="2 smoke-length segments, once")
     ap.add_argument("--repeats", type=int, default=2)
-    ap.add_argument("--segments", type=int, default=2)
+    ap.add_argument("--segments", type=int, default=6)
     ap.add_argument("--out", type=Path, default=ROOT / "bench/out/dem.json")
     args = ap.parse_args()
     run(args.quick, 1 if args.quick else args.repeats, args.segments, args.out)
