@@ -263,7 +263,8 @@ def main() -> None:
     ap.add_argument("--segments", type=int, default=6)
     ap.add_argument("--out", type=Path, default=ROOT / "bench/out/dem.json")
     args = ap.parse_args()
-    run(args.quick, 1 if args.quick else args.repeats, args.segments, args.out)
+    segments = 2 if args.quick else args.segments
+    run(args.quick, 1 if args.quick else args.repeats, segments, args.out)
 
 
 if __name__ == "__main__":
