@@ -77,11 +77,9 @@ def packing_pore(n: int, seed: int = 0) -> np.ndarray:
 def test_kcycle_fcg_converges_fast_and_matches_direct_solve():
     pore = packing_pore(40)
     sigma = np.where(transport.percolating_mask(pore), 1.0, 0.0)
-    grid, fine, g_in, _ = transport.system(sigma)
+    grid, fine, rhs, _, _ = transport.system(sigma)
     levels = multigrid.hierarchy(grid, fine)
     assert len(levels) >= 3  # a real multilevel cycle, not just the direct coarse solve
-    rhs = np.zeros(fine.matrix.shape[0])
-    rhs[: g_in.size] = g_in
     kcycle = multigrid.KCyclePreconditioner(levels)
     phi, iterations = multigrid.flexible_cg(fine.matrix, rhs, kcycle.apply, 1e-10, 100)
     exact = spla.spsolve(fine.matrix.tocsc(), rhs)

@@ -55,9 +55,7 @@ def test_high_contrast_random_medium_matches_direct_solve():
     res = transport.effective_conductivity(sigma, H, TOL)
     assert res.residual <= TOL
     mask = transport.percolating_mask(sigma > 0)
-    _, fine, g_in, _ = transport.system(np.where(mask, sigma, 0.0))
-    rhs = np.zeros(fine.matrix.shape[0])
-    rhs[: g_in.size] = g_in
+    _, fine, rhs, g_in, _ = transport.system(np.where(mask, sigma, 0.0))
     phi = spla.spsolve(fine.matrix.tocsc(), rhs)
     exact = g_in @ (1.0 - phi[: g_in.size]) * 14 / 100
     assert res.sigma_eff == pytest.approx(exact, rel=1e-7)

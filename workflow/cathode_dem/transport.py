@@ -76,8 +76,10 @@ def percolating_mask(conducting: np.ndarray) -> np.ndarray:
     return spanning[clusters]
 
 
-def system(sigma: np.ndarray) -> tuple[multigrid.Grid, multigrid.Level, np.ndarray, np.ndarray]:
-    """Face grid, fine level (matrix) and inlet/outlet conductances of the problem.
+def system(
+    sigma: np.ndarray,
+) -> tuple[multigrid.Grid, multigrid.Level, np.ndarray, np.ndarray, np.ndarray]:
+    """Face grid, fine level (matrix), right-hand side and inlet/outlet conductances.
 
     ``sigma`` must be zero outside the percolating cells, which are then exactly the
     fine level's unknowns in C order: the first-layer cells come first (their inlet
@@ -86,7 +88,10 @@ def system(sigma: np.ndarray) -> tuple[multigrid.Grid, multigrid.Level, np.ndarr
     """
     grid = multigrid.face_grid(sigma)
     fine = multigrid.assemble(grid)
-    return grid, fine, grid.inlet[fine.active[0]], grid.outlet[fine.active[-1]]
+    g_in, g_out = grid.inlet[fine.active[0]], grid.outlet[fine.active[-1]]
+    rhs = np.zeros(fine.matrix.shape[0])
+    rhs[: g_in.size] = g_in
+    return grid, fine, rhs, g_in, g_out
 
 
 def _preconditioner(grid: multigrid.Grid, fine: multigrid.Level, uniform: bool):
@@ -136,12 +141,10 @@ def effective_conductivity(
         return TransportResult(
             0.0, 0.0, 0.0, 0.0, 0, "none: no percolating cluster", 0.0, 0, area, length, potential
         )
-    scale = sigma[mask].max()
     values = sigma[mask]
-    grid, fine, g_in, g_out = system(np.where(mask, sigma / scale, 0.0))
+    scale = values.max()
+    grid, fine, rhs, g_in, g_out = system(np.where(mask, sigma / scale, 0.0))
     matrix = fine.matrix
-    rhs = np.zeros(matrix.shape[0])
-    rhs[: g_in.size] = g_in
     preconditioner, method = _preconditioner(grid, fine, values.min() == values.max())
     phi, iterations = multigrid.flexible_cg(matrix, rhs, preconditioner, tol, maxiter)
     a_phi = matrix @ phi
