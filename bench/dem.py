@@ -1,6 +1,6 @@
 """Benchmark 2: overhead of the simulate stage against one plain LIGGGHTS run.
 
-Case C of the default preset with ``simulation.max_time`` cut to a few segments
+Case C of the default preset with ``simulation.max_revolutions`` cut to a few segments
 (``--segments``, default segment length). Stage: ``runcontrol.CaseRun.run`` (one
 LIGGGHTS process per segment: restart read/write, dumps, thermo monitoring,
 progress file, steady-state test) plus ``finalize`` (snapshots.h5, VTK, run.json).
@@ -143,10 +143,10 @@ def make_plans(segments: int, quick: bool, tmp: Path) -> tuple[dict, dict, Path]
     config = yaml.safe_load((ROOT / "config/config.yaml").read_text())
     if quick:  # smallest: the smoke preset's short segments
         smoke = yaml.safe_load((ROOT / "config/smoke.yaml").read_text())
-        config["simulation"]["segment_time"] = smoke["simulation"]["segment_time"]
+        config["simulation"]["segment_revolutions"] = smoke["simulation"]["segment_revolutions"]
         config["simulation"]["thermo_per_segment"] = 2
     sim = config["simulation"]
-    sim["max_time"] = segments * sim["segment_time"] * 0.999
+    sim["max_revolutions"] = segments * sim["segment_revolutions"] * 0.999
     cases = {c["case"]: c for c in validate(config, ROOT)}
     g = config["geometry"]
     geometry.build_geometry(

@@ -76,11 +76,13 @@ contact:
     wall-wall: 0.05
 
 # Cohesion energy density (J/m3) sets, chosen per case by name. Values are for
-# the study's stiffness (E/1000); a preset that divides E further divides CED
-# by the same extra factor, keeping the cohesion number CED/E* of the study.
-# Low: CED/E* ~ 0.02 for BC-BC (equilibrium overlap ~0.3 % of R*); high: three
-# times more between AM-BC and BC-BC, standing in for a more viscous melt
-# (lower extrusion temperature). AM-AM carries no binder, hence no cohesion.
+# the study's stiffness (E/1000); a preset at another stiffness divisor scales
+# them by reductions.cohesion_exponent (materials.simulated_materials).
+# Low: CED/E* = 0.016 for BC-BC, resting overlap 0.6 % of R* (LIGGGHTS's sjkr
+# area, 2 pi R* delta), BC-BC Bond number (pull-off force over a BC particle's
+# weight) ~200: a cohesive paste. High: three times more between AM-BC and
+# BC-BC, standing in for a more viscous melt (lower extrusion temperature);
+# resting overlap 5 % of R*. AM-AM carries no binder, hence no cohesion.
 cohesion:
   low:
     AM-AM: 0.0
@@ -99,37 +101,54 @@ cohesion:
 
 reductions:
   # Young's moduli of all materials are divided by this (the study: 1000).
-  # 1e6 gives a 32x larger time step than the study's; CED follows (see cohesion).
-  # 1e7 was tried: impact overlaps of BC reached a third of its radius (measured
-  # maximum 1.5 R*), too soft to call a solid.
   stiffness_divisor: 1.0e+6
-  # Densities are multiplied by this (1 = physical). Raising it lengthens the
-  # time step as sqrt(factor) but raises inertial stresses by the same factor.
+  # With CED scaled as E (exponent 1) every static force (contact, cohesion) falls
+  # by the same 1000 against the study; gravity falls alike (gravity_factor), so
+  # every static group of the study is kept: cohesive overlap, CED/E*, gravity
+  # overlap and the Bond number. What moves is inertia against those forces, by
+  # 1000 (Froude number, rho v^2 / CED, impact overlaps x16, inertial number x32):
+  # a mass scaling by 1000, the standard reduction of slow, dense DEM flows,
+  # checked against the study's reduction by bench/invariance.py (docs/model.md).
+  # The alternative, exponent 2/3 (pull-off force kept, gravity 1), puts the
+  # resting overlaps at 0.6 R* (low) and 5 R* (high cohesion): not a contact.
+  cohesion_exponent: 1.0
+  gravity_factor: 1.0e-3
+  # AM (125 GPa) is 250 times stiffer than BC (0.5 GPa); for the paste it is a
+  # rigid inclusion either way. Capping AM and wall at 25 times BC's reduced
+  # modulus changes the AM-BC contact modulus by 4 % and the BC-wall one by
+  # 0.4 %, and lengthens the time step 3.2x (AM no longer sets it alone).
+  stiffness_contrast_cap: 25.0
+  # Densities are multiplied by this (1 = physical).
   density_factor: 1.0
   notes: >-
-    Stiffness divided by 1e6 (the study: 1e3) with CED scaled alike; screws
-    cut to the 10 % nearest the die (1.3 flight turns); starve-fed; die and
-    filament prefilled; 0.18 s of simulated time (1.5 revolutions at 500 rpm).
+    Stiffness divided by 1e6 (the study: 1e3) with CED and gravity scaled alike
+    (static groups of the study kept; inertia x1000); AM and wall at most 25x BC's
+    modulus; screws cut to the 5 % nearest the die; flood-fed; die and filament
+    prefilled; at most 4 screw revolutions.
 
 geometry:
   lab_parameters: resources/extruder_lab.yaml
   outlet_diameter: 60.0e-6  # the study's scaled outlet (2000 um in the lab)
-  # Only the tip-end fraction of the screws nearest the die is modelled.
-  keep_length_fraction: 0.1
+  # Only the tip-end fraction of the screws nearest the die is modelled: 5 %, the
+  # last 0.67 flight turns, where the flood-fed paste is compacted into the die
+  # (~4.6e4 particles at a solid fraction of 0.55; 10 % would hold 7.3e4).
+  keep_length_fraction: 0.05
   filament_length_diameters: 5.0
   min_clearance: 2.0e-6  # screw-screw and screw-barrel, below a BC radius
   resolution: {}
 
 feed:
-  # Time in which the feeder delivers a packed volume equal to the free volume
-  # of the modelled extruder (same feeder for every case).
-  fill_time: 1.1
+  # flood: the feeders offer flood_factor times what the screws can take as a packed
+  # plug (runplan.conveying_capacity), so the throat stays full and the screws take
+  # what they convey; metered: a packed free volume arrives in fill_time seconds.
+  mode: flood
+  flood_factor: 1.0
   packing_fraction: 0.55
   velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat
   # One insertion batch fills at most this share of the inlet block.
   batch_fill_fraction: 0.1
   # Sequential feeding (case B): segments per BC-then-AM cycle.
-  sequential_cycle_segments: 6  # a whole number of cycles fits max_time
+  sequential_cycle_segments: 10  # one cycle per screw revolution
   # Prefill: start with a plug of premixed paste (volume fraction) in the die and
   # filament ("die_and_filament") to shorten the filling transient, or "none"
   # (the study: one pass into an empty extruder).
@@ -138,9 +157,11 @@ feed:
 simulation:
   rayleigh_fraction: 0.2  # the study: 20 % of the Rayleigh time
   gravity: 9.81
-  segment_time: 0.01  # simulated time per restartable segment
+  # Segments and the limit count screw revolutions, so 50 rpm gets ten times the
+  # simulated time of 500 rpm for the same number of turns.
+  segment_revolutions: 0.1  # per restartable segment
   thermo_per_segment: 5
-  max_time: 0.18  # simulated time limit per case
+  max_revolutions: 4.0
   mpi_ranks: 1  # measured: 2 ranks are slower than 1 on a 2-vCPU machine
   # Measured: a skin of one BC diameter halves the cost of these sparse, fast feeds
   # (neighbour lists rebuilt 3x less often) against 0.25.
@@ -149,9 +170,14 @@ simulation:
   snapshot_every_segments: 1
 
 steady_state:
-  # Stationary when, over the last `window_segments`, the outlet mass flow of
-  # the two halves differs by at most `flow_tolerance` (relative) and the
-  # outlet AM volume fraction by at most `am_fraction_tolerance` (absolute).
+  # Stationary when, over the last `window_segments`, every segment ends with the
+  # modelled free volume filled to at least `min_fill_fraction` (solid fraction),
+  # and between the two halves the mean fill differs by at most `fill_tolerance`
+  # (absolute), the outlet mass flow by at most `flow_tolerance` (relative) and
+  # the outlet AM volume fraction by at most `am_fraction_tolerance` (absolute).
+  # 0.4: a cohesive paste that fills the channels (its static bed settles at ~0.5).
+  min_fill_fraction: 0.4
+  fill_tolerance: 0.02
   window_segments: 8
   flow_tolerance: 0.1
   am_fraction_tolerance: 0.05

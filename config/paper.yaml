@@ -10,6 +10,9 @@ study:
 
 reductions:
   stiffness_divisor: 1000.0  # the study's factor
+  cohesion_exponent: 1.0  # no effect at the study's divisor
+  gravity_factor: 1.0
+  stiffness_contrast_cap: null
   density_factor: 1.0
   notes: The study's own reduction (E / 1000); geometry scaled to a 60 um outlet as in the study.
 
@@ -24,6 +27,7 @@ geometry:
   resolution: {}
 
 feed:
+  mode: metered  # the study's one pass: a packed free volume fed in fill_time
   fill_time: 2.0
   packing_fraction: 0.55
   velocity: 0.02
@@ -34,15 +38,17 @@ feed:
 simulation:
   rayleigh_fraction: 0.2
   gravity: 9.81
-  segment_time: 0.02
+  segment_revolutions: 0.2
   thermo_per_segment: 10
-  max_time: 6.0  # 50 revolutions at 500 rpm; steady state usually stops earlier
+  max_revolutions: 50.0  # 6 s at 500 rpm; steady state usually stops earlier
   mpi_ranks: 32
   neighbor_skin_bc_diameters: 0.25
   lost_fraction_limit: 0.01
   snapshot_every_segments: 5
 
 steady_state:
+  min_fill_fraction: 0.4
+  fill_tolerance: 0.01
   window_segments: 20
   flow_tolerance: 0.05
   am_fraction_tolerance: 0.02

@@ -10,10 +10,13 @@ study:
 
 reductions:
   stiffness_divisor: 1.0e+6
+  cohesion_exponent: 1.0
+  gravity_factor: 1.0e-3
+  stiffness_contrast_cap: 25.0
   density_factor: 1.0
   notes: >-
-    Stiffness divided by 1e6 (the study: 1e3) with CED scaled alike, screws
-    cut to their last 10 %, 8 ms of simulated time.
+    The default's reductions (stiffness / 1e6 with CED and gravity alike, AM at
+    most 25x BC), screws cut to their last 10 %, 0.06 screw revolutions.
 
 geometry:
   lab_parameters: resources/extruder_lab.yaml
@@ -24,7 +27,8 @@ geometry:
   resolution: {}
 
 feed:
-  fill_time: 0.15
+  mode: flood
+  flood_factor: 1.0
   packing_fraction: 0.55
   velocity: 0.05
   batch_fill_fraction: 0.2
@@ -34,9 +38,9 @@ feed:
 simulation:
   rayleigh_fraction: 0.2
   gravity: 9.81
-  segment_time: 0.001
+  segment_revolutions: 0.01
   thermo_per_segment: 2
-  max_time: 0.006
+  max_revolutions: 0.06
   mpi_ranks: 1
   # Measured: a skin of one BC diameter halves the cost of these sparse, fast feeds
   # (neighbour lists rebuilt 3x less often) against 0.25.
@@ -45,6 +49,8 @@ simulation:
   snapshot_every_segments: 1
 
 steady_state:
+  min_fill_fraction: 0.4
+  fill_tolerance: 0.05
   window_segments: 4
   flow_tolerance: 0.2
   am_fraction_tolerance: 0.1

@@ -109,10 +109,17 @@ properties:
   reductions:
     type: object
     additionalProperties: false
-    required: [stiffness_divisor, density_factor]
+    required: [stiffness_divisor, density_factor, gravity_factor, cohesion_exponent,
+               stiffness_contrast_cap]
     properties:
       stiffness_divisor: {type: number, minimum: 1}
       density_factor: {type: number, minimum: 1}
+      gravity_factor: {type: number, exclusiveMinimum: 0, maximum: 1}
+      cohesion_exponent: {type: number, minimum: 0, maximum: 1}
+      stiffness_contrast_cap:
+        oneOf:
+          - {type: "null"}
+          - {type: number, minimum: 2}
       notes: {type: string}
   geometry:
     type: object
@@ -131,9 +138,11 @@ properties:
   feed:
     type: object
     additionalProperties: false
-    required: [fill_time, packing_fraction, velocity, batch_fill_fraction, sequential_cycle_segments,
+    required: [mode, packing_fraction, velocity, batch_fill_fraction, sequential_cycle_segments,
                prefill]
     properties:
+      mode: {type: string, enum: [flood, metered]}
+      flood_factor: {type: number, minimum: 0.1, maximum: 10}
       prefill:
         type: object
         additionalProperties: false
@@ -149,14 +158,15 @@ properties:
   simulation:
     type: object
     additionalProperties: false
-    required: [rayleigh_fraction, gravity, segment_time, thermo_per_segment, max_time, mpi_ranks,
+    required: [rayleigh_fraction, gravity, segment_revolutions, thermo_per_segment, max_revolutions,
+               mpi_ranks,
                neighbor_skin_bc_diameters, lost_fraction_limit, snapshot_every_segments]
     properties:
       rayleigh_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
       gravity: {$ref: "#/$defs/nonnegative"}
-      segment_time: {$ref: "#/$defs/positive"}
+      segment_revolutions: {$ref: "#/$defs/positive"}
       thermo_per_segment: {type: integer, minimum: 1}
-      max_time: {$ref: "#/$defs/positive"}
+      max_revolutions: {$ref: "#/$defs/positive"}
       mpi_ranks: {type: integer, minimum: 1, maximum: 4096}
       neighbor_skin_bc_diameters: {type: number, exclusiveMinimum: 0, maximum: 2}
       lost_fraction_limit: {type: number, minimum: 0, maximum: 1}
@@ -164,8 +174,11 @@ properties:
   steady_state:
     type: object
     additionalProperties: false
-    required: [window_segments, flow_tolerance, am_fraction_tolerance, min_particles_out]
+    required: [window_segments, flow_tolerance, am_fraction_tolerance, min_particles_out,
+               min_fill_fraction, fill_tolerance]
     properties:
+      min_fill_fraction: {type: number, minimum: 0, maximum: 0.74}
+      fill_tolerance: {$ref: "#/$defs/positive"}
       window_segments: {type: integer, minimum: 2}
       flow_tolerance: {$ref: "#/$defs/positive"}
       am_fraction_tolerance: {$ref: "#/$defs/positive"}

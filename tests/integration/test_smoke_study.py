@@ -57,7 +57,7 @@ def test_every_stage_wrote_its_outputs(smoke_study):
 @pytest.mark.parametrize("case", CASES)
 def test_run_record_is_complete_and_physical(smoke_study, case):
     run = json.loads((smoke_study / f"results/smoke/sim/{case}/run.json").read_text())
-    assert run["stop_reason"] in ("steady_state", "max_time")
+    assert run["stop_reason"] in ("steady_state", "max_revolutions")
     p = run["particles"]
     assert p["fed"]["AM"] > 0 and p["fed"]["BC"] > 0
     assert p["inside"] > 0 and p["lost"] >= 0

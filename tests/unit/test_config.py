@@ -64,8 +64,8 @@ CONFIG_MISTAKES = {
         ["simulation.rayleigh_fraction", "> 0"],
     ),
     "string for a number": (
-        _set("simulation.max_time", "long"),
-        ["simulation.max_time", "'long'", "number"],
+        _set("simulation.max_revolutions", "long"),
+        ["simulation.max_revolutions", "'long'", "number"],
     ),
     "yaml exponent as text": (
         _set("reductions.stiffness_divisor", "1.0e5"),

@@ -22,8 +22,14 @@ GEOMETRY = {
     "box": [-2e-4, 2e-4, -2e-4, 2e-4, -4e-4, 5e-4],
     "volumes": {"free_volume": 2e-11},
     "scaled": {
-        "screw_tip_diameter_feed": 2e-4,
-        "channel_depth_feed": 5e-5,
+        "screw_tip_diameter_cut": 2e-4,
+        "screw_root_diameter_cut": 1e-4,
+        "channel_depth_cut": 5e-5,
+        "pitch_cut": 2.5e-4,
+        "flight_width_feed": 4.8e-5,
+        "pitch_feed": 4.8e-4,
+        "z_outlet": 0.0,
+        "z_throat_bottom": 3e-4,
         "z_die_top": 1.8e-4,
         "z_filament_end": -1.8e-4,
     },
@@ -88,7 +94,8 @@ def test_deck_contains_the_study_model(default_config, feeding):
         f"fix walls all wall/gran {model} mesh n_meshes 3 meshes barrel screw_left screw_right"
         in text
     )
-    assert "fix gravity all gravity 9.81 vector 0.0 0.0 -1.0" in text
+    g = default_config["simulation"]["gravity"] * default_config["reductions"]["gravity_factor"]
+    assert f"fix gravity all gravity {g!r} vector 0.0 0.0 -1.0" in text
     for name in ("youngsModulus", "poissonsRatio"):
         assert f"property/global {name} peratomtype" in text
     for name in (
@@ -111,7 +118,8 @@ def test_deck_matrices_are_symmetric_and_scaled(default_config):
     values = [float(v) for v in line.split()[7:]]
     matrix = [values[0:3], values[3:6], values[6:9]]
     assert all(matrix[i][j] == matrix[j][i] for i in range(3) for j in range(3))
-    scale = 1000 / default_config["reductions"]["stiffness_divisor"]
+    red = default_config["reductions"]
+    scale = (1000 / red["stiffness_divisor"]) ** red["cohesion_exponent"]
     assert matrix[1][1] == pytest.approx(default_config["cohesion"]["high"]["BC-BC"] * scale)
 
 
@@ -138,9 +146,28 @@ def test_prefill_plug_fits_die_and_filament(default_config):
     assert "insert/pack" not in deck.render_deck(_plan(default_config, "premix"))
 
 
-def test_segments_cover_the_time_limit_without_an_extra_one(default_config):
-    plan = _plan(default_config, "premix")
-    seg_time = plan["segment_steps"] * plan["dt"]
-    limit = default_config["simulation"]["max_time"]
-    assert plan["max_segments"] == round(limit / default_config["simulation"]["segment_time"])
-    assert plan["max_segments"] * seg_time == pytest.approx(limit, rel=1e-3)
+@pytest.mark.parametrize("rpm", [500, 50])
+def test_segments_cover_the_revolution_limit_without_an_extra_one(default_config, rpm):
+    plan = _plan(default_config, "premix", rpm=rpm)
+    sim = default_config["simulation"]
+    assert plan["segment_time"] == pytest.approx(plan["segment_steps"] * plan["dt"])
+    assert plan["max_segments"] == round(sim["max_revolutions"] / sim["segment_revolutions"])
+    turns = plan["max_segments"] * plan["segment_time"] * rpm / 60.0
+    assert turns == pytest.approx(sim["max_revolutions"], rel=2e-3)
+
+
+@pytest.mark.parametrize("feeding", runplan.FEEDING_STRATEGIES)
+def test_flood_feed_offers_the_screws_capacity_and_metered_the_fill_time(default_config, feeding):
+    plan = _plan(default_config, feeding)
+    cap = runplan.conveying_capacity(GEOMETRY["scaled"], 500.0)
+    assert plan["conveying_capacity"] == pytest.approx(cap)
+    assert cap == pytest.approx(runplan.conveying_capacity(GEOMETRY["scaled"], 50.0) * 10)
+    feed = default_config["feed"]
+    assert plan["feed_solid_rate"] == pytest.approx(
+        feed["flood_factor"] * feed["packing_fraction"] * cap
+    )
+    feed.update(mode="metered", fill_time=2.0)
+    plan = _plan(default_config, feeding)
+    assert plan["feed_solid_rate"] == pytest.approx(
+        feed["packing_fraction"] * GEOMETRY["volumes"]["free_volume"] / 2.0
+    )

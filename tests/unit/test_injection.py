@@ -18,7 +18,7 @@ TOKEN = re.compile(
 @pytest.mark.parametrize("value", HOSTILE)
 @pytest.mark.parametrize(
     "path",
-    ["study.name", "cohesion", "figures.fig3_mixing", "simulation.max_time", "sweeps"],
+    ["study.name", "cohesion", "figures.fig3_mixing", "simulation.max_revolutions", "sweeps"],
 )
 def test_hostile_values_are_rejected(default_config, path, value):
     cfg = copy.deepcopy(default_config)

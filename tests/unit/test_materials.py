@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 from cathode_dem import materials as mat
 
@@ -42,27 +43,33 @@ def test_rayleigh_time_of_the_notes_example():
     assert t == pytest.approx(1.43e-7, rel=0.02)
 
 
-def test_reductions_apply_to_every_material_and_keep_cohesion_number(default_config):
+def _reduced(config, **reductions):
     f = mat.formulation_from_components(
-        default_config["formulation"]["components"], default_config["formulation"]["am_components"]
+        config["formulation"]["components"], config["formulation"]["am_components"]
     )
-    cohesion = default_config["cohesion"]["low"]
-    study = mat.simulated_materials(
-        default_config["materials"], f, cohesion, {"stiffness_divisor": 1000, "density_factor": 1}
+    base = {
+        "stiffness_divisor": 1000,
+        "density_factor": 1,
+        "gravity_factor": 1.0,
+        "cohesion_exponent": 1.0,
+        "stiffness_contrast_cap": None,
+    }
+    return mat.simulated_materials(
+        config["materials"], f, config["cohesion"]["low"], base | reductions, 9.81
     )
-    reduced = mat.simulated_materials(
-        default_config["materials"], f, cohesion, {"stiffness_divisor": 1e5, "density_factor": 4}
-    )
+
+
+def test_reductions_apply_to_every_material_and_keep_cohesion_number(default_config):
+    study = _reduced(default_config)
+    reduced = _reduced(default_config, stiffness_divisor=1e5, density_factor=4, gravity_factor=0.5)
     for k in ("AM", "BC", "wall"):
         assert reduced.youngs_modulus[k] == pytest.approx(study.youngs_modulus[k] / 100)
     for k in ("AM", "BC"):
         assert reduced.density[k] == pytest.approx(4 * study.density[k])
+    assert reduced.gravity == pytest.approx(9.81 / 2)
     pair = ("BC", "BC")
-    e = study.youngs_modulus["BC"]
-    nu = study.poisson_ratio["BC"]
-    co_study = study.cohesion_energy_density[pair] / mat.effective_modulus(e, nu, e, nu)
-    e2 = reduced.youngs_modulus["BC"]
-    co_reduced = reduced.cohesion_energy_density[pair] / mat.effective_modulus(e2, nu, e2, nu)
+    co_study = study.cohesion_energy_density[pair] / study.e_star("BC", "BC")
+    co_reduced = reduced.cohesion_energy_density[pair] / reduced.e_star("BC", "BC")
     assert co_reduced == pytest.approx(co_study)
     # time step: sqrt(rho / E) grows by sqrt(4 * 100) = 20
     dt_study = mat.time_step(study, 0.2)[0]
@@ -70,10 +77,63 @@ def test_reductions_apply_to_every_material_and_keep_cohesion_number(default_con
     assert dt_reduced / dt_study == pytest.approx(20.0)
 
 
-def test_cohesion_overlap_balances_hertz_and_sjkr():
-    ced, e_star, r_star = 1e4, 1e6, 2.5e-6
-    ratio = mat.cohesion_overlap(ced, e_star)
-    delta = ratio * r_star
+def test_cohesion_exponent_two_thirds_keeps_the_pull_off_force(default_config):
+    study = _reduced(default_config)
+    reduced = _reduced(default_config, stiffness_divisor=1e5, cohesion_exponent=2 / 3)
+    r_star = 0.25 * study.diameter["BC"]
+
+    def force(sim):
+        return mat.pull_off_force(
+            sim.cohesion_energy_density[("BC", "BC")], sim.e_star("BC", "BC"), r_star
+        )
+
+    assert force(reduced) == pytest.approx(force(study))
+    assert mat.cohesion_overlap(
+        reduced.cohesion_energy_density[("BC", "BC")], reduced.e_star("BC", "BC")
+    ) == pytest.approx(
+        100 ** (2 / 3)
+        * mat.cohesion_overlap(
+            study.cohesion_energy_density[("BC", "BC")], study.e_star("BC", "BC")
+        )
+    )
+
+
+def test_stiffness_contrast_cap_limits_stiff_types_only(default_config):
+    capped = _reduced(default_config, stiffness_divisor=1e6, stiffness_contrast_cap=25)
+    free = _reduced(default_config, stiffness_divisor=1e6)
+    assert capped.youngs_modulus["BC"] == free.youngs_modulus["BC"]
+    assert capped.youngs_modulus["AM"] == pytest.approx(25 * free.youngs_modulus["BC"])
+    assert capped.youngs_modulus["wall"] == pytest.approx(25 * free.youngs_modulus["BC"])
+    # AM is a near-rigid inclusion in both: the AM-BC contact modulus moves by under 5 %
+    assert capped.e_star("AM", "BC") == pytest.approx(free.e_star("AM", "BC"), rel=0.05)
+    assert mat.time_step(capped, 0.2)[0] > 3 * mat.time_step(free, 0.2)[0]
+
+
+def _sjkr_area(r, ri, rj):
+    """LIGGGHTS cohesion_model_sjkr.h: area of the circle where the two spheres intersect."""
+    return -math.pi / 4 * ((r - ri - rj) * (r + ri - rj) * (r - ri + rj) * (r + ri + rj)) / r**2
+
+
+def _net_attraction(delta, ced, e_star, ri, rj):
+    r_star = ri * rj / (ri + rj)
     hertz = 4.0 / 3.0 * e_star * math.sqrt(r_star) * delta**1.5
-    cohesion = ced * math.pi * r_star * delta
-    assert hertz == pytest.approx(cohesion)
+    return ced * _sjkr_area(ri + rj - delta, ri, rj) - hertz
+
+
+def test_cohesion_overlap_balances_hertz_and_liggghts_sjkr():
+    ced, e_star, ri, rj = 1e4, 1e6, 2.5e-6, 5e-6
+    r_star = ri * rj / (ri + rj)
+    delta = mat.cohesion_overlap(ced, e_star) * r_star
+    assert abs(_net_attraction(delta, ced, e_star, ri, rj)) < 1e-3 * ced * _sjkr_area(
+        ri + rj - delta, ri, rj
+    )
+
+
+def test_pull_off_force_is_the_largest_net_attraction():
+    ced, e_star, ri, rj = 5e3, 3e5, 2.5e-6, 2.5e-6
+    r_star = ri * rj / (ri + rj)
+    deltas = np.linspace(1e-6, 0.2, 20001) * r_star
+    largest = max(_net_attraction(d, ced, e_star, ri, rj) for d in deltas)
+    assert mat.pull_off_force(ced, e_star, r_star) == pytest.approx(largest, rel=1e-3)
+    equilibrium = mat.cohesive_force(ced, e_star, r_star)
+    assert equilibrium > mat.pull_off_force(ced, e_star, r_star)

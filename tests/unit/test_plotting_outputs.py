@@ -60,7 +60,7 @@ def test_run_summary(study, tmp_path):
     tables.write_run_summary(runs, cases, {"name": "s", "preset": "smoke"}, tsv, md, html)
     rows = tsv.read_text().splitlines()
     assert len(rows) == 1 + len(cases)
-    assert "Stop reason" in rows[0] and "max_time" in rows[1]
+    assert "Stop reason" in rows[0] and "max_revolutions" in rows[1]
     page = html.read_text()
     assert "stiffness_divisor" in page and "dimensionless_groups / cohesion_number" in page
 

@@ -8,20 +8,33 @@ from cathode_dem.deck import THERMO_COLUMNS
 DENS = {"AM": 3510.0, "BC": 1006.0}
 
 
-def _segments(flows, am_fraction=0.35, seg_time=1e-3, rng=None, noise=0.0):
+def _segments(flows, am_fraction=0.35, seg_time=1e-3, rng=None, noise=0.0, fill=0.5):
     segs = []
     for k, flow in enumerate(flows):
         f = flow * (1 + (rng.normal(0, noise) if rng is not None else 0.0))
         v = f * seg_time / (am_fraction * DENS["AM"] + (1 - am_fraction) * DENS["BC"])
         m_am, m_bc = v * am_fraction * DENS["AM"], v * (1 - am_fraction) * DENS["BC"]
         segs.append(
-            {"index": k, "mass_out": {"AM": m_am, "BC": m_bc}, "count_out": {"AM": 50, "BC": 200}}
+            {
+                "index": k,
+                "mass_out": {"AM": m_am, "BC": m_bc},
+                "count_out": {"AM": 50, "BC": 200},
+                "fill_fraction": fill[k] if isinstance(fill, list) else fill,
+            }
         )
     return segs
 
 
 def _check(segs, window=8, flow_tol=0.05, am_tol=0.02):
-    return runcontrol.steady_state(segs, DENS, window, flow_tol, am_tol, 100, 1e-3)
+    cfg = {
+        "window_segments": window,
+        "flow_tolerance": flow_tol,
+        "am_fraction_tolerance": am_tol,
+        "min_particles_out": 100,
+        "min_fill_fraction": 0.4,
+        "fill_tolerance": 0.02,
+    }
+    return runcontrol.steady_state(segs, DENS, cfg, 1e-3)
 
 
 def test_stationary_noisy_flow_stops():
@@ -50,6 +63,30 @@ def test_drifting_composition_keeps_going():
 def test_no_outflow_is_not_steady():
     segs = _segments([0.0] * 10)
     assert not _check(segs)[0]
+
+
+def test_steady_outflow_from_an_unfilled_extruder_is_not_steady():
+    # powder falling through a nearly empty extruder: constant outflow, fill 0.02
+    stationary, metrics = _check(_segments([1e-9] * 20, fill=0.02))
+    assert not stationary and not metrics["filled"]
+    assert metrics["outlet_flow_relative_change"] < 0.05
+
+
+def test_filling_extruder_is_not_steady_until_its_fill_level_is():
+    rising = list(np.linspace(0.40, 0.50, 8))
+    stationary, metrics = _check(_segments([1e-9] * 8, fill=rising))
+    assert not stationary and metrics["filled"]
+    assert metrics["fill_fraction_change"] > 0.02
+    assert _check(_segments([1e-9] * 8, fill=[0.5] * 8))[0]
+
+
+def test_fill_fraction_counts_particles_between_the_planes():
+    snap = {
+        "x": np.array([[0, 0, -1e-5], [0, 0, 1e-5], [0, 0, 2e-5], [0, 0, 9e-5]]),
+        "radius": np.array([1e-6, 1e-6, 2e-6, 1e-6]),
+    }
+    got = runcontrol.fill_fraction(snap, {"zlo": 0.0, "zhi": 5e-5}, 1e-15)
+    assert got == pytest.approx(4 / 3 * np.pi * (1e-18 + 8e-18) / 1e-15)
 
 
 def test_short_history_is_not_steady():

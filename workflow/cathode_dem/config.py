@@ -105,6 +105,10 @@ def check_semantics(config: dict) -> None:
             )
     if len(config["formulation"]["am_components"]) >= len(comps):
         raise ConfigError("formulation.am_components: at least one component must form BC")
+    feed = config["feed"]
+    needed = {"flood": "flood_factor", "metered": "fill_time"}[feed["mode"]]
+    if needed not in feed:
+        raise ConfigError(f"feed.mode = {feed['mode']!r}: needs feed.{needed}")
     if config["materials"]["BC"]["diameter"] > config["materials"]["AM"]["diameter"]:
         raise ConfigError(
             f"materials.BC.diameter = {config['materials']['BC']['diameter']!r}: "

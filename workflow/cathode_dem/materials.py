@@ -4,7 +4,7 @@ The study's two particle types are AM (LiFePO4 agglomerates) and BC (molten
 polypropylene with carbon nanofibres); the wall is stainless steel. Physical
 values come from config; the reductions a preset applies (stiffness divisor,
 density factor) are applied here only, so every other module sees the
-simulated values and ``reduction_report`` states what they change.
+simulated values and ``runplan.reduction_report`` states what they change.
 """
 
 from __future__ import annotations
@@ -107,39 +107,67 @@ class SimulatedMaterials:
     youngs_modulus: dict[str, float]
     poisson_ratio: dict[str, float]
     cohesion_energy_density: dict[tuple[str, str], float]
+    gravity: float
     stiffness_divisor: float
+    stiffness_contrast_cap: float | None
     density_factor: float
+    gravity_factor: float
+    cohesion_exponent: float
     cohesion_scale: float
 
     @property
     def radius(self) -> dict[str, float]:
         return {k: d / 2.0 for k, d in self.diameter.items()}
 
+    def e_star(self, a: str, b: str) -> float:
+        """Hertz contact modulus of the pair (a, b) with the reduced moduli."""
+        return effective_modulus(
+            self.youngs_modulus[a],
+            self.poisson_ratio[a],
+            self.youngs_modulus[b],
+            self.poisson_ratio[b],
+        )
+
 
 def simulated_materials(
-    materials: dict, formulation: Formulation, cohesion: dict, reductions: dict
+    materials: dict, formulation: Formulation, cohesion: dict, reductions: dict, gravity: float
 ) -> SimulatedMaterials:
-    """Apply the stiffness divisor and density factor; scale CED to keep CED/E* of the study.
+    """Apply a preset's reductions to the physical values (the only place they are applied).
 
-    ``cohesion`` maps "AM-BC"-style pair keys to CED values meant for the
-    study's stiffness (E / 1000). A preset dividing E by more keeps the
-    study's cohesion number CED/E* by dividing CED by the same extra factor.
+    - every Young's modulus is divided by ``stiffness_divisor``;
+    - ``stiffness_contrast_cap`` (optional): no reduced modulus exceeds this multiple
+      of the softest particle type's; stiff inclusions stay stiff relative to the
+      soft phase while the time step is no longer set by their contact time;
+    - densities are multiplied by ``density_factor``, gravity by ``gravity_factor``;
+    - ``cohesion`` maps "AM-BC"-style pair keys to CED values meant for the study's
+      stiffness (E / 1000); at another divisor D they become
+      CED (1000 / D) ** ``cohesion_exponent``: exponent 1 keeps CED/E* and with it
+      the cohesive overlap; 2/3 keeps the SJKR pull-off force (``pull_off_force``).
     """
     divisor = float(reductions["stiffness_divisor"])
     density_factor = float(reductions["density_factor"])
-    cohesion_scale = STUDY_STIFFNESS_DIVISOR / divisor
+    gravity_factor = float(reductions.get("gravity_factor", 1.0))
+    exponent = float(reductions.get("cohesion_exponent", 1.0))
+    cap = reductions.get("stiffness_contrast_cap")
+    cohesion_scale = (STUDY_STIFFNESS_DIVISOR / divisor) ** exponent
     densities = {"AM": formulation.am_density, "BC": formulation.bc_density}
     ced = {pair: value * cohesion_scale for pair, value in pair_map(cohesion).items()}
+    moduli = {k: float(materials[k]["youngs_modulus"]) / divisor for k in (*PARTICLE_TYPES, "wall")}
+    if cap is not None:
+        ceiling = float(cap) * min(moduli[k] for k in PARTICLE_TYPES)
+        moduli = {k: min(e, ceiling) for k, e in moduli.items()}
     return SimulatedMaterials(
         diameter={k: float(materials[k]["diameter"]) for k in PARTICLE_TYPES},
         density={k: densities[k] * density_factor for k in PARTICLE_TYPES},
-        youngs_modulus={
-            k: float(materials[k]["youngs_modulus"]) / divisor for k in (*PARTICLE_TYPES, "wall")
-        },
+        youngs_modulus=moduli,
         poisson_ratio={k: float(materials[k]["poisson_ratio"]) for k in (*PARTICLE_TYPES, "wall")},
         cohesion_energy_density=ced,
+        gravity=float(gravity) * gravity_factor,
         stiffness_divisor=divisor,
+        stiffness_contrast_cap=None if cap is None else float(cap),
         density_factor=density_factor,
+        gravity_factor=gravity_factor,
+        cohesion_exponent=exponent,
         cohesion_scale=cohesion_scale,
     )
 
@@ -157,13 +185,38 @@ def time_step(sim: SimulatedMaterials, rayleigh_fraction: float) -> tuple[float,
     return rayleigh_fraction * times[limiting], times[limiting], limiting
 
 
-def cohesion_overlap(ced: float, e_star: float) -> float:
-    """Overlap over reduced radius at which Hertz repulsion balances SJKR cohesion.
+# -- contact mechanics of hertz + sjkr, as LIGGGHTS computes them ---------------------
+# LIGGGHTS's cohesion sjkr applies F = CED * A with A the area of the circle where the
+# two spheres intersect; for an overlap delta << R that is A = 2 pi R* delta (twice
+# the Hertz contact area pi R* delta). Hertz: F = (4/3) E* sqrt(R*) delta^1.5.
 
-    With A = pi a^2, a^2 = R* delta: (4/3) E* sqrt(R*) delta^1.5 = CED pi R* delta,
-    so delta / R* = (3 pi CED / (4 E*))^2, independent of size.
+
+def reduced_radius(r1: float, r2: float) -> float:
+    """R* = r1 r2 / (r1 + r2)."""
+    return r1 * r2 / (r1 + r2)
+
+
+def cohesion_overlap(ced: float, e_star: float) -> float:
+    """Overlap over R* at which Hertz repulsion balances SJKR cohesion (the resting overlap).
+
+    (4/3) E* sqrt(R*) delta^1.5 = CED 2 pi R* delta gives
+    delta / R* = (3 pi CED / (2 E*))^2, independent of size.
     """
-    return (3.0 * math.pi * ced / (4.0 * e_star)) ** 2
+    return (1.5 * math.pi * ced / e_star) ** 2
+
+
+def cohesive_force(ced: float, e_star: float, r_star: float) -> float:
+    """SJKR cohesive force at the resting overlap: CED 2 pi R*^2 (delta / R*)."""
+    return ced * 2.0 * math.pi * r_star**2 * cohesion_overlap(ced, e_star)
+
+
+def pull_off_force(ced: float, e_star: float, r_star: float) -> float:
+    """Largest net attraction of an SJKR + Hertz contact: (2 pi^3 / 3) R*^2 CED^3 / E*^2.
+
+    Reached at delta / R* = (pi CED / E*)^2. It scales as CED^3 / E*^2, so a
+    stiffness reduction by f keeps it when CED is divided by f^(2/3).
+    """
+    return 2.0 * math.pi**3 / 3.0 * r_star**2 * ced**3 / e_star**2
 
 
 def impact_overlap(density: float, radius: float, e_star: float, velocity: float) -> float:
@@ -174,8 +227,5 @@ def impact_overlap(density: float, radius: float, e_star: float, velocity: float
     return delta / r_star
 
 
-def bond_number(ced: float, e_star: float, density: float, radius: float, gravity: float) -> float:
-    """Cohesive force at the equilibrium cohesive overlap over the particle's weight."""
-    r_star = radius / 2.0
-    force = ced * math.pi * r_star**2 * cohesion_overlap(ced, e_star)
-    return force / (density * 4.0 / 3.0 * math.pi * radius**3 * gravity)
+def sphere_mass(density: float, radius: float) -> float:
+    return density * 4.0 / 3.0 * math.pi * radius**3

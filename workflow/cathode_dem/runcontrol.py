@@ -1,4 +1,4 @@
-"""Segmented, restartable LIGGGHTS runs that stop at a steady outlet flow.
+"""Segmented, restartable LIGGGHTS runs that stop once the extruder is filled and steady.
 
 A case runs as a sequence of segments, one LIGGGHTS process each: segment k
 reads the restart file of segment k-1, runs a fixed number of steps, writes
@@ -62,6 +62,7 @@ class SegmentResult:
     particle_steps: float
     feed: dict
     timestep_check: dict
+    fill_fraction: float
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -98,22 +99,26 @@ def liggghts_errors(*texts: str) -> list[str]:
     return found
 
 
-def steady_state(
-    segments: list[dict],
-    densities: dict,
-    window: int,
-    flow_tol: float,
-    am_tol: float,
-    min_particles: int,
-    segment_time: float,
-) -> tuple[bool, dict]:
-    """Is the outlet stationary over the last ``window`` segments?
+def fill_fraction(snap: dict, fill_region: dict, free_volume: float) -> float:
+    """Solid fraction of the modelled free volume: particle volume between the planes over it."""
+    z = snap["x"][:, 2]
+    inside = (z > fill_region["zlo"]) & (z < fill_region["zhi"])
+    return float(np.sum(4.0 / 3.0 * np.pi * snap["radius"][inside] ** 3) / free_volume)
 
-    The window is split in two halves; the outlet mass flow of the halves may
-    differ by ``flow_tol`` (relative to their mean) and the outlet AM volume
-    fraction by ``am_tol`` (absolute); at least ``min_particles`` must leave
-    in the window. Returns (stationary, metrics of the window).
+
+def steady_state(
+    segments: list[dict], densities: dict, cfg: dict, segment_time: float
+) -> tuple[bool, dict]:
+    """Is the extruder filled, and are its fill level and outlet stationary?
+
+    Over the last ``window_segments`` (split in two halves): every segment's fill
+    fraction is at least ``min_fill_fraction``, the mean fill of the halves differs
+    by at most ``fill_tolerance`` (absolute), the outlet mass flow by at most
+    ``flow_tolerance`` (relative to the mean) and the outlet AM volume fraction by
+    at most ``am_fraction_tolerance`` (absolute); at least ``min_particles_out``
+    leave in the window. Returns (stationary, metrics of the window).
     """
+    window = cfg["window_segments"]
     metrics: dict = {"window_segments": window, "segments_available": len(segments)}
     if len(segments) < window or window < 2:
         return False, metrics
@@ -127,12 +132,15 @@ def steady_state(
         n = sum(s["count_out"]["AM"] + s["count_out"]["BC"] for s in part)
         v_am, v_bc = m_am / densities["AM"], m_bc / densities["BC"]
         frac = v_am / (v_am + v_bc) if v_am + v_bc > 0 else float("nan")
-        return (m_am + m_bc) / (len(part) * segment_time), frac, n
+        fill = sum(s["fill_fraction"] for s in part) / len(part)
+        return (m_am + m_bc) / (len(part) * segment_time), frac, n, fill
 
-    (f1, a1, n1), (f2, a2, n2) = summary(halves[0]), summary(halves[1])
+    (f1, a1, n1, c1), (f2, a2, n2, c2) = summary(halves[0]), summary(halves[1])
     mean_flow = 0.5 * (f1 + f2)
     flow_change = abs(f2 - f1) / mean_flow if mean_flow > 0 else float("inf")
     am_change = abs(a2 - a1) if not (math.isnan(a1) or math.isnan(a2)) else float("inf")
+    min_fill = min(s["fill_fraction"] for s in recent)
+    filled = min_fill >= cfg["min_fill_fraction"]
     metrics.update(
         outlet_mass_flow=mean_flow,
         outlet_mass_flow_halves=[f1, f2],
@@ -140,10 +148,22 @@ def steady_state(
         outlet_am_volume_fraction_halves=[a1, a2],
         outlet_am_fraction_change=am_change,
         particles_out_in_window=n1 + n2,
-        flow_tolerance=flow_tol,
-        am_fraction_tolerance=am_tol,
+        fill_fraction_halves=[c1, c2],
+        fill_fraction_change=abs(c2 - c1),
+        fill_fraction_min_in_window=min_fill,
+        filled=filled,
+        min_fill_fraction=cfg["min_fill_fraction"],
+        fill_tolerance=cfg["fill_tolerance"],
+        flow_tolerance=cfg["flow_tolerance"],
+        am_fraction_tolerance=cfg["am_fraction_tolerance"],
     )
-    stationary = flow_change <= flow_tol and am_change <= am_tol and n1 + n2 >= min_particles
+    stationary = (
+        filled
+        and abs(c2 - c1) <= cfg["fill_tolerance"]
+        and flow_change <= cfg["flow_tolerance"]
+        and am_change <= cfg["am_fraction_tolerance"]
+        and n1 + n2 >= cfg["min_particles_out"]
+    )
     return stationary, metrics
 
 
@@ -255,6 +275,9 @@ class CaseRun:
                 + f"\n  log: {self.workdir / log_file}\n  screen output: {screen_file}"
             )
         first, last = rows[0], rows[-1]
+        fill = fill_fraction(
+            snap_io.read_dump(self.workdir / dump_out), plan["fill_region"], plan["free_volume"]
+        )
 
         def delta(key):
             return last[key] - first[key]
@@ -276,6 +299,7 @@ class CaseRun:
             particle_steps=steps * 0.5 * (first["atoms"] + last["atoms"]),
             feed={"AM": feed_am, "BC": feed_bc},
             timestep_check=_timestep_check(rows[1:]),
+            fill_fraction=fill,
         )
         record = result.as_dict() | {"restart": restart_out, "dump": dump_out, "log": log_file}
         progress["segments"].append(record)
@@ -318,40 +342,43 @@ class CaseRun:
                 time.sleep(0.5)
 
     def run(self) -> dict:
-        """Run segments until steady state or the time limit; return the progress record."""
+        """Run segments until filled and steady, or the revolution limit; return the progress."""
         self._lock_handle = self._lock()
         progress = self.prepare()
         plan = self.plan
-        seg_time = plan["segment_steps"] * plan["dt"]
         previous = signal.signal(signal.SIGTERM, self._terminate)
         # a resumed run may already be stationary (killed between its last segment and the end)
-        stationary, metrics = self._steady(progress, seg_time)
-        stop_reason = "steady_state" if stationary else "max_time"
+        stationary, metrics = self._steady(progress)
         try:
             while not stationary and len(progress["segments"]) < plan["max_segments"]:
                 index = len(progress["segments"])
                 self.run_segment(index, progress)
                 self._check_losses(progress)
-                stationary, metrics = self._steady(progress, seg_time)
-                self._report(progress, seg_time, metrics)
-                if stationary:
-                    stop_reason = "steady_state"
+                stationary, metrics = self._steady(progress)
+                self._report(progress, metrics)
         finally:
             signal.signal(signal.SIGTERM, previous)
-        progress["stop_reason"] = stop_reason
+        progress["stop_reason"] = "steady_state" if stationary else "max_revolutions"
         progress["steady_state_metrics"] = metrics
+        if not stationary:
+            log.warning(
+                "case %s reached its limit of %g screw revolutions WITHOUT a filled, stationary "
+                "extruder (filled: %s; last fill fraction %.3f, required %.3f): its results do "
+                "not describe a steady extrusion",
+                plan["case"],
+                plan["max_revolutions"],
+                metrics.get("filled", False),
+                progress["segments"][-1]["fill_fraction"] if progress["segments"] else 0.0,
+                plan["steady_state"]["min_fill_fraction"],
+            )
         return progress
 
-    def _steady(self, progress: dict, seg_time: float) -> tuple[bool, dict]:
-        cfg = self.plan["steady_state"]
+    def _steady(self, progress: dict) -> tuple[bool, dict]:
         return steady_state(
             progress["segments"],
             self.plan["materials"]["density"],
-            cfg["window_segments"],
-            cfg["flow_tolerance"],
-            cfg["am_fraction_tolerance"],
-            cfg["min_particles_out"],
-            seg_time,
+            self.plan["steady_state"],
+            self.plan["segment_time"],
         )
 
     def _check_losses(self, progress: dict) -> None:
@@ -366,7 +393,7 @@ class CaseRun:
                 "(simulation.lost_fraction_limit); check the mesh and the time step"
             )
 
-    def _report(self, progress: dict, seg_time: float, metrics: dict) -> None:
+    def _report(self, progress: dict, metrics: dict) -> None:
         segs = progress["segments"]
         last = segs[-1]
         wall = sum(s["wall_time"] for s in segs)
@@ -374,14 +401,17 @@ class CaseRun:
         left = (self.plan["max_segments"] - len(segs)) * wall / len(segs)
         flow = metrics.get("outlet_mass_flow")
         flow_text = f"{flow:.3e} kg/s" if flow is not None else "n/a (window not full)"
+        seg_time = self.plan["segment_time"]
         log.info(
-            "segment %d/%d  t=%.4g s  step %d  particles inside %d  outlet flow %s  "
-            "%.3g particle-steps/s  at most %.0f s left",
+            "segment %d/%d  t=%.4g s  %.2f rev  step %d  particles inside %d  fill %.3f  "
+            "outlet flow %s  %.3g particle-steps/s  at most %.0f s left",
             last["index"] + 1,
             self.plan["max_segments"],
             (last["index"] + 1) * seg_time,
+            (last["index"] + 1) * seg_time * self.plan["rpm"] / 60.0,
             last["step_end"],
             last["atoms"],
+            last["fill_fraction"],
             flow_text,
             rate,
             left,
@@ -427,6 +457,16 @@ def totals(segments: list[dict]) -> dict:
         "mass_fed": {t: sum(s["mass_in"][t] for s in segments) for t in ("AM", "BC")},
         "mass_out": {t: sum(s["mass_out"][t] for s in segments) for t in ("AM", "BC")},
     }
+
+
+def revolutions_after_filled(segments: list[dict], plan: dict) -> float | None:
+    """Screw revolutions simulated since the first segment that ended filled (None: never)."""
+    threshold = plan["steady_state"]["min_fill_fraction"]
+    first = next((s for s in segments if s["fill_fraction"] >= threshold), None)
+    if first is None:
+        return None
+    turns = (segments[-1]["step_end"] - first["step_end"]) * plan["dt"] * plan["rpm"] / 60.0
+    return float(turns)
 
 
 def volume_fraction_am(masses: dict, densities: dict) -> float | None:
@@ -515,7 +555,7 @@ def finalize(
     snap_io.write_pvd(vtk_dir / "screws.pvd", screw_entries)
     counts = totals(segs)
     dens = plan["materials"]["density"]
-    seg_time = plan["segment_steps"] * plan["dt"]
+    seg_time = plan["segment_time"]
     requested = {
         t: sum(s["feed"][t] for s in segs) * seg_time * plan["feed"][t]["mass_rate"]
         for t in ("AM", "BC")
@@ -533,7 +573,11 @@ def finalize(
         "cohesion": plan["cohesion"],
         "rpm": plan["rpm"],
         "stop_reason": progress["stop_reason"],
+        "filled_and_stationary": progress["stop_reason"] == "steady_state",
         "steady_state": progress["steady_state_metrics"],
+        "fill_fraction_final": segs[-1]["fill_fraction"],
+        "screw_revolutions": segs[-1]["step_end"] * plan["dt"] * plan["rpm"] / 60.0,
+        "screw_revolutions_after_filled": revolutions_after_filled(segs, plan),
         "particles": counts,
         "feed_delivered_fraction": {
             t: counts["mass_fed"][t] / requested[t] if requested[t] > 0 else None
@@ -573,6 +617,7 @@ def finalize(
                     "count_out",
                     "wall_time",
                     "feed",
+                    "fill_fraction",
                 )
             }
             for s in segs

@@ -74,21 +74,26 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         config["formulation"]["components"], config["formulation"]["am_components"]
     )
     cohesion = config["cohesion"][case["cohesion"]]
-    sim = mat.simulated_materials(config["materials"], formulation, cohesion, config["reductions"])
+    sim = mat.simulated_materials(
+        config["materials"], formulation, cohesion, config["reductions"], sim_cfg["gravity"]
+    )
     dt, t_rayleigh, limiting = mat.time_step(sim, sim_cfg["rayleigh_fraction"])
     rpm = float(case["rpm"])
     period = 60.0 / rpm
-    segment_steps = max(1, round(sim_cfg["segment_time"] / dt))
-    thermo_every = max(1, segment_steps // sim_cfg["thermo_per_segment"])
+    # Segments and the limit are counted in screw revolutions, so a slower case gets
+    # the same number of turns (and proportionally more simulated time).
+    segment_time = sim_cfg["segment_revolutions"] * period
+    segment_steps = max(1, round(segment_time / dt))
+    thermo_every = max(1, round(segment_steps / sim_cfg["thermo_per_segment"]))
     segment_steps = thermo_every * sim_cfg["thermo_per_segment"]
-    # Segments are whole steps long, so slightly shorter or longer than segment_time;
-    # a shortfall under 1 % of a segment does not add a segment.
-    max_segments = max(1, math.ceil(sim_cfg["max_time"] / (segment_steps * dt) - 0.01))
+    segment_time = segment_steps * dt
+    max_time = sim_cfg["max_revolutions"] * period
+    # Segments are whole steps long, so slightly shorter or longer than asked;
+    # a shortfall under 10 % of a segment does not add a segment.
+    max_segments = max(1, math.ceil(max_time / segment_time - 0.1))
 
-    # Feed: a packed volume equal to the extruder's free volume arrives in fill_time.
-    solid_rate = (
-        feed_cfg["packing_fraction"] * geometry["volumes"]["free_volume"] / feed_cfg["fill_time"]
-    )
+    capacity = conveying_capacity(geometry["scaled"], rpm)
+    solid_rate = feed_solid_rate(feed_cfg, geometry["volumes"]["free_volume"], capacity)
     strategy = case["feeding"]
     inlets = geometry["inlets"]
     volume_share = {"AM": formulation.am_volume_fraction, "BC": formulation.bc_volume_fraction}
@@ -115,13 +120,6 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
             "velocity": velocity,
         }
 
-    e_star = {
-        (a, b): mat.effective_modulus(
-            sim.youngs_modulus[a], sim.poisson_ratio[a], sim.youngs_modulus[b], sim.poisson_ratio[b]
-        )
-        for a in ("AM", "BC", "wall")
-        for b in ("AM", "BC", "wall")
-    }
     contact = config["contact"]
     plan = {
         "study": study["name"],
@@ -145,17 +143,27 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "soft_particles": min(sim.youngs_modulus.values()) < 5e6
         or max(sim.youngs_modulus.values()) > 1e9,
         "neighbor_skin": sim_cfg["neighbor_skin_bc_diameters"] * sim.diameter["BC"],
-        "gravity": config["simulation"]["gravity"],
+        "gravity": sim.gravity,
         "dt": dt,
         "rayleigh_time": t_rayleigh,
         "rayleigh_fraction": sim_cfg["rayleigh_fraction"],
         "rayleigh_limiting_type": limiting,
         "segment_steps": segment_steps,
+        "segment_time": segment_time,
         "thermo_every": thermo_every,
         "max_segments": max_segments,
-        "max_time": sim_cfg["max_time"],
+        "max_time": max_time,
+        "max_revolutions": sim_cfg["max_revolutions"],
         "feed_packing_fraction": feed_cfg["packing_fraction"],
         "free_volume": geometry["volumes"]["free_volume"],
+        # the modelled free volume (barrel and die less the screws) lies between these planes
+        "fill_region": {
+            "zlo": geometry["scaled"]["z_outlet"],
+            "zhi": geometry["scaled"]["z_throat_bottom"],
+        },
+        "feed_mode": feed_cfg["mode"],
+        "conveying_capacity": capacity,
+        "feed_solid_rate": solid_rate,
         "feed": feed,
         "sequential_cycle_segments": feed_cfg["sequential_cycle_segments"],
         "formulation": {
@@ -185,7 +193,7 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "lost_fraction_limit": sim_cfg["lost_fraction_limit"],
         "snapshot_every_segments": sim_cfg["snapshot_every_segments"],
         "reductions": reduction_report(
-            config, sim, e_star, geometry, rpm, max(f["velocity"] for f in feed.values())
+            config, sim, geometry, rpm, max(f["velocity"] for f in feed.values())
         ),
     }
     return plan
@@ -243,53 +251,116 @@ def _insert_every(block, volume_rate, particle_volume, dt, velocity, feed_cfg) -
     return max(1, at_least_one, int(min(by_volume, by_motion)))
 
 
-def reduction_report(
-    config: dict, sim, e_star: dict, geometry: dict, rpm: float, feed_speed: float
-) -> dict:
-    """What this preset reduced against the physical system, and the groups that change.
+def conveying_capacity(scaled: dict, rpm: float) -> float:
+    """Volume per second both modelled screws convey as a plug filling their channels.
 
-    Estimates use the screw flight-tip speed as the velocity scale and the
-    channel depth as the shear length; measured overlaps are added by the run.
+    Channel cross-section at the cut end (annulus between root and flight tip, less
+    the flight land) times one pitch per revolution: an upper bound of the drag flow.
+    """
+    area = (
+        math.pi
+        / 4.0
+        * (scaled["screw_tip_diameter_cut"] ** 2 - scaled["screw_root_diameter_cut"] ** 2)
+    )
+    open_share = 1.0 - scaled["flight_width_feed"] / scaled["pitch_feed"]
+    return 2.0 * area * open_share * scaled["pitch_cut"] * rpm / 60.0
+
+
+def feed_solid_rate(feed_cfg: dict, free_volume: float, capacity: float) -> float:
+    """Solid volume per second the feeders offer.
+
+    ``flood``: ``flood_factor`` times what the screws can take as a packed plug, so
+    the throat stays full and the screws take what they convey (surplus finds no room
+    in the inlet blocks and is not inserted). ``metered``: a packed volume equal to
+    the free volume arrives in ``fill_time`` (one pass into an empty extruder).
+    """
+    if feed_cfg["mode"] == "flood":
+        return feed_cfg["flood_factor"] * feed_cfg["packing_fraction"] * capacity
+    return feed_cfg["packing_fraction"] * free_volume / feed_cfg["fill_time"]
+
+
+#: The physical system, for comparison: unreduced moduli, density and gravity, and the
+#: SJKR pull-off force of the study's contacts (CED scaled with exponent 2/3).
+PHYSICAL_REDUCTIONS = {
+    "stiffness_divisor": 1.0,
+    "density_factor": 1.0,
+    "gravity_factor": 1.0,
+    "cohesion_exponent": 2.0 / 3.0,
+    "stiffness_contrast_cap": None,
+}
+GROUP_PAIRS = (("AM", "AM"), ("AM", "BC"), ("BC", "BC"), ("BC", "wall"))
+
+
+def pair_groups(
+    sim, a: str, b: str, tip_speed: float, feed_speed: float, shear_rate: float
+) -> dict:
+    """Dimensionless groups of one contact pair (wall: a flat of infinite radius and mass).
+
+    Weight, density and size are those of the lighter partner, the one cohesion must
+    hold; the velocity scale is the flight-tip speed of the modelled screws.
+    """
+    r = {k: sim.radius[k] for k in (a, b) if k != "wall"}
+    light = min(r, key=lambda k: mat.sphere_mass(sim.density[k], r[k]))
+    rho, radius = sim.density[light], r[light]
+    r_star = mat.reduced_radius(r[a], r[b]) if b != "wall" else r[a]
+    es = sim.e_star(a, b)
+    ced = sim.cohesion_energy_density.get((a, b), 0.0)
+    weight = mat.sphere_mass(rho, radius) * sim.gravity
+    pull_off = mat.pull_off_force(ced, es, r_star)
+    d = 2.0 * radius
+    cohesive_pressure = pull_off / d**2
+    return {
+        "cohesion_number_ced_over_estar": ced / es,
+        "cohesive_overlap_over_radius": mat.cohesion_overlap(ced, es),
+        "pull_off_force": pull_off,
+        "bond_number_pull_off_over_weight": pull_off / weight if weight > 0 else None,
+        "gravity_overlap_rho_g_d_over_estar": rho * sim.gravity * d / es,
+        "inertial_over_cohesive_stress_rho_v2_over_ced": rho * tip_speed**2 / ced if ced else None,
+        "inertial_stress_over_estar": rho * tip_speed**2 / es,
+        "inertial_number_cohesive": shear_rate * d * math.sqrt(rho / cohesive_pressure)
+        if pull_off > 0
+        else None,
+        "impact_overlap_over_radius_at_tip_speed": mat.impact_overlap(rho, radius, es, tip_speed),
+        "impact_overlap_over_radius_at_feed_speed": mat.impact_overlap(rho, radius, es, feed_speed),
+    }
+
+
+def reduction_report(config: dict, sim, geometry: dict, rpm: float, feed_speed: float) -> dict:
+    """What this preset reduced against the physical system, and the groups that govern the flow.
+
+    The velocity scale is the flight-tip speed at the cut (widest modelled) end of the
+    screws, the shear rate that speed over the channel depth there. The pull-off force
+    is the cohesion scale (Bond number, cohesive inertial number with the cohesive
+    pressure F / d^2). Measured overlaps are added by the run.
     """
     phys = config["materials"]
     scaled = geometry["scaled"]
-    tip_speed = math.pi * rpm / 60.0 * scaled["screw_tip_diameter_feed"]
-    shear_rate = tip_speed / max(scaled["channel_depth_feed"], 1e-12)
-    ced = sim.cohesion_energy_density
-    groups = {}
-    for a, b in (("AM", "AM"), ("AM", "BC"), ("BC", "BC")):
-        es = e_star[(a, b)]
-        rho = 0.5 * (sim.density[a] + sim.density[b])
-        d = 0.5 * (sim.diameter[a] + sim.diameter[b])
-        c = ced.get((a, b), 0.0)
-        groups[f"{a}-{b}"] = {
-            "cohesion_number_ced_over_estar": c / es,
-            "cohesive_overlap_over_radius": mat.cohesion_overlap(c, es),
-            "inertial_stress_over_estar": rho * tip_speed**2 / es,
-            "impact_overlap_over_radius_at_tip_speed": mat.impact_overlap(
-                rho, d / 2.0, es, tip_speed
-            ),
-            "impact_overlap_over_radius_at_feed_speed": mat.impact_overlap(
-                rho, d / 2.0, es, feed_speed
-            ),
-            "inertial_number_vs_cohesive_stress": shear_rate * d * math.sqrt(rho / c)
-            if c > 0
-            else None,
-            "bond_number_cohesion_over_weight": mat.bond_number(c, es, rho, d / 2.0, 9.81),
-        }
+    omega = 2.0 * math.pi * rpm / 60.0
+    tip_radius = 0.5 * scaled["screw_tip_diameter_cut"]
+    tip_speed = omega * tip_radius
+    shear_rate = tip_speed / max(scaled["channel_depth_cut"], 1e-12)
+    groups = {
+        f"{a}-{b}": pair_groups(sim, a, b, tip_speed, feed_speed, shear_rate)
+        for a, b in GROUP_PAIRS
+    }
     return {
         "stiffness_divisor": sim.stiffness_divisor,
         "study_stiffness_divisor": mat.STUDY_STIFFNESS_DIVISOR,
+        "stiffness_contrast_cap": sim.stiffness_contrast_cap,
         "density_factor": sim.density_factor,
+        "gravity_factor": sim.gravity_factor,
+        "cohesion_exponent": sim.cohesion_exponent,
         "cohesion_scale": sim.cohesion_scale,
         "youngs_modulus_physical": {k: phys[k]["youngs_modulus"] for k in ("AM", "BC", "wall")},
+        "youngs_modulus_simulated": dict(sim.youngs_modulus),
+        "gravity_simulated": sim.gravity,
         "keep_length_fraction": geometry.get("keep_length_fraction", 1.0),
         "outlet_diameter": geometry["outlet_diameter"],
-        "max_time": config["simulation"]["max_time"],
-        "screw_revolutions_at_max_time": config["simulation"]["max_time"] * rpm / 60.0,
+        "max_revolutions": config["simulation"]["max_revolutions"],
         "tip_speed": tip_speed,
         "feed_speed": feed_speed,
         "shear_rate": shear_rate,
+        "froude_number_at_screw_tip": omega**2 * tip_radius / sim.gravity if sim.gravity else None,
         "dimensionless_groups": groups,
         "notes": config["reductions"].get("notes", ""),
     }

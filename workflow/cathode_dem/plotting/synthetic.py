@@ -180,7 +180,7 @@ def write_case(root: Path, case: dict, n_particles: int, n_snapshots: int, seed:
         "feeding": case["feeding"],
         "cohesion": case["cohesion"],
         "rpm": case["rpm"],
-        "stop_reason": "max_time",
+        "stop_reason": "max_revolutions",
         "steady_state": {"stationary": False},
         "particles": {
             "fed": {"AM": int((types == 1).sum()), "BC": int((types == 2).sum())},
