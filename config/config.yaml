@@ -143,6 +143,9 @@ feed:
   # what they convey; metered: a packed free volume arrives in fill_time seconds.
   mode: flood
   flood_factor: 1.0
+  # Insertion blocks reach this many AM diameters above their base (just above the
+  # screws): the flood pile stays a few diameters deep, not the whole throat.
+  inlet_height_am_diameters: 4.0
   packing_fraction: 0.55
   velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat
   # One insertion batch fills at most this share of the inlet block.

@@ -29,6 +29,7 @@ geometry:
 feed:
   mode: flood
   flood_factor: 1.0
+  inlet_height_am_diameters: 4.0
   packing_fraction: 0.55
   velocity: 0.05
   batch_fill_fraction: 0.2

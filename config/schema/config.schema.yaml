@@ -143,6 +143,7 @@ properties:
     properties:
       mode: {type: string, enum: [flood, metered]}
       flood_factor: {type: number, minimum: 0.1, maximum: 10}
+      inlet_height_am_diameters: {type: number, minimum: 1}
       prefill:
         type: object
         additionalProperties: false

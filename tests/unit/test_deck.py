@@ -59,11 +59,16 @@ def test_feed_delivers_the_formulation(default_config, feeding):
         v_am = feed["AM"]["mass_rate"] / dens["AM"]
         v_bc = feed["BC"]["mass_rate"] / dens["BC"]
         assert v_am / (v_am + v_bc) == pytest.approx(phi)
-    if feeding == "side_by_side":
-        assert feed["AM"]["block"] == GEOMETRY["inlets"]["am"]["block"]
-        assert feed["BC"]["block"] == GEOMETRY["inlets"]["bc"]["block"]
-    else:
-        assert feed["AM"]["block"] == feed["BC"]["block"] == GEOMETRY["inlets"]["premix"]["block"]
+    inlets = (
+        {"AM": "am", "BC": "bc"} if feeding == "side_by_side" else {"AM": "premix", "BC": "premix"}
+    )
+    height = default_config["feed"]["inlet_height_am_diameters"] * 10e-6
+    for ptype, inlet in inlets.items():
+        block = GEOMETRY["inlets"][inlet]["block"]
+        # the inlet's footprint and base, cut to the configured height
+        assert feed[ptype]["block"][:5] == block[:5]
+        assert feed[ptype]["block"][5] == pytest.approx(min(block[5], block[4] + height))
+        assert feed[ptype]["block"][5] < block[5]
 
 
 def test_sequential_feeds_bc_first_then_am():

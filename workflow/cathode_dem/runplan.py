@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 
+from cathode_dem import groups
 from cathode_dem import materials as mat
 
 FEEDING_STRATEGIES = ("premix", "sequential", "side_by_side")
@@ -99,10 +100,8 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     volume_share = {"AM": formulation.am_volume_fraction, "BC": formulation.bc_volume_fraction}
     feed = {}
     for ptype in mat.PARTICLE_TYPES:
-        if strategy == "side_by_side":
-            block = inlets[ptype.lower()]["block"]
-        else:
-            block = inlets["premix"]["block"]
+        inlet = ptype.lower() if strategy == "side_by_side" else "premix"
+        block = inlet_block(inlets[inlet]["block"], feed_cfg, sim.diameter["AM"])
         share = volume_share[ptype]
         if strategy == "sequential":
             # One powder at a time, at the rate that gives its volume fraction over a cycle.
@@ -192,7 +191,7 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "steady_state": config["steady_state"],
         "lost_fraction_limit": sim_cfg["lost_fraction_limit"],
         "snapshot_every_segments": sim_cfg["snapshot_every_segments"],
-        "reductions": reduction_report(
+        "reductions": groups.reduction_report(
             config, sim, geometry, rpm, max(f["velocity"] for f in feed.values())
         ),
     }
@@ -266,6 +265,19 @@ def conveying_capacity(scaled: dict, rpm: float) -> float:
     return 2.0 * area * open_share * scaled["pitch_cut"] * rpm / 60.0
 
 
+def inlet_block(block: list[float], feed_cfg: dict, am_diameter: float) -> list[float]:
+    """The insertion block: the inlet's block, cut to ``inlet_height_am_diameters`` above its base.
+
+    A flood feed fills whatever the block leaves free; a low block keeps the pile in the
+    throat (particles the screws cannot take yet) a few diameters deep instead of filling
+    the whole throat, which would cost as many particles as the screws hold.
+    """
+    height = feed_cfg.get("inlet_height_am_diameters")
+    if height is None:
+        return list(block)
+    return [*block[:5], min(block[5], block[4] + height * am_diameter)]
+
+
 def feed_solid_rate(feed_cfg: dict, free_volume: float, capacity: float) -> float:
     """Solid volume per second the feeders offer.
 
@@ -277,93 +289,6 @@ def feed_solid_rate(feed_cfg: dict, free_volume: float, capacity: float) -> floa
     if feed_cfg["mode"] == "flood":
         return feed_cfg["flood_factor"] * feed_cfg["packing_fraction"] * capacity
     return feed_cfg["packing_fraction"] * free_volume / feed_cfg["fill_time"]
-
-
-#: The physical system, for comparison: unreduced moduli, density and gravity, and the
-#: SJKR pull-off force of the study's contacts (CED scaled with exponent 2/3).
-PHYSICAL_REDUCTIONS = {
-    "stiffness_divisor": 1.0,
-    "density_factor": 1.0,
-    "gravity_factor": 1.0,
-    "cohesion_exponent": 2.0 / 3.0,
-    "stiffness_contrast_cap": None,
-}
-GROUP_PAIRS = (("AM", "AM"), ("AM", "BC"), ("BC", "BC"), ("BC", "wall"))
-
-
-def pair_groups(
-    sim, a: str, b: str, tip_speed: float, feed_speed: float, shear_rate: float
-) -> dict:
-    """Dimensionless groups of one contact pair (wall: a flat of infinite radius and mass).
-
-    Weight, density and size are those of the lighter partner, the one cohesion must
-    hold; the velocity scale is the flight-tip speed of the modelled screws.
-    """
-    r = {k: sim.radius[k] for k in (a, b) if k != "wall"}
-    light = min(r, key=lambda k: mat.sphere_mass(sim.density[k], r[k]))
-    rho, radius = sim.density[light], r[light]
-    r_star = mat.reduced_radius(r[a], r[b]) if b != "wall" else r[a]
-    es = sim.e_star(a, b)
-    ced = sim.cohesion_energy_density.get((a, b), 0.0)
-    weight = mat.sphere_mass(rho, radius) * sim.gravity
-    pull_off = mat.pull_off_force(ced, es, r_star)
-    d = 2.0 * radius
-    cohesive_pressure = pull_off / d**2
-    return {
-        "cohesion_number_ced_over_estar": ced / es,
-        "cohesive_overlap_over_radius": mat.cohesion_overlap(ced, es),
-        "pull_off_force": pull_off,
-        "bond_number_pull_off_over_weight": pull_off / weight if weight > 0 else None,
-        "gravity_overlap_rho_g_d_over_estar": rho * sim.gravity * d / es,
-        "inertial_over_cohesive_stress_rho_v2_over_ced": rho * tip_speed**2 / ced if ced else None,
-        "inertial_stress_over_estar": rho * tip_speed**2 / es,
-        "inertial_number_cohesive": shear_rate * d * math.sqrt(rho / cohesive_pressure)
-        if pull_off > 0
-        else None,
-        "impact_overlap_over_radius_at_tip_speed": mat.impact_overlap(rho, radius, es, tip_speed),
-        "impact_overlap_over_radius_at_feed_speed": mat.impact_overlap(rho, radius, es, feed_speed),
-    }
-
-
-def reduction_report(config: dict, sim, geometry: dict, rpm: float, feed_speed: float) -> dict:
-    """What this preset reduced against the physical system, and the groups that govern the flow.
-
-    The velocity scale is the flight-tip speed at the cut (widest modelled) end of the
-    screws, the shear rate that speed over the channel depth there. The pull-off force
-    is the cohesion scale (Bond number, cohesive inertial number with the cohesive
-    pressure F / d^2). Measured overlaps are added by the run.
-    """
-    phys = config["materials"]
-    scaled = geometry["scaled"]
-    omega = 2.0 * math.pi * rpm / 60.0
-    tip_radius = 0.5 * scaled["screw_tip_diameter_cut"]
-    tip_speed = omega * tip_radius
-    shear_rate = tip_speed / max(scaled["channel_depth_cut"], 1e-12)
-    groups = {
-        f"{a}-{b}": pair_groups(sim, a, b, tip_speed, feed_speed, shear_rate)
-        for a, b in GROUP_PAIRS
-    }
-    return {
-        "stiffness_divisor": sim.stiffness_divisor,
-        "study_stiffness_divisor": mat.STUDY_STIFFNESS_DIVISOR,
-        "stiffness_contrast_cap": sim.stiffness_contrast_cap,
-        "density_factor": sim.density_factor,
-        "gravity_factor": sim.gravity_factor,
-        "cohesion_exponent": sim.cohesion_exponent,
-        "cohesion_scale": sim.cohesion_scale,
-        "youngs_modulus_physical": {k: phys[k]["youngs_modulus"] for k in ("AM", "BC", "wall")},
-        "youngs_modulus_simulated": dict(sim.youngs_modulus),
-        "gravity_simulated": sim.gravity,
-        "keep_length_fraction": geometry.get("keep_length_fraction", 1.0),
-        "outlet_diameter": geometry["outlet_diameter"],
-        "max_revolutions": config["simulation"]["max_revolutions"],
-        "tip_speed": tip_speed,
-        "feed_speed": feed_speed,
-        "shear_rate": shear_rate,
-        "froude_number_at_screw_tip": omega**2 * tip_radius / sim.gravity if sim.gravity else None,
-        "dimensionless_groups": groups,
-        "notes": config["reductions"].get("notes", ""),
-    }
 
 
 def estimate_cost(plan: dict, particle_steps_per_second: float = 2.0e6) -> dict:

@@ -1,0 +1,233 @@
+"""The dimensionless groups that decide the flow regime, per contact pair and per case.
+
+Every reduction that makes a run affordable moves some of them; ``reduction_report``
+records them in each plan (and so in run.json), ``group_table`` compares presets
+with the physical system (docs/model.md; ``python -m cathode_dem.groups``).
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from pathlib import Path
+
+import yaml
+
+from cathode_dem import materials as mat
+
+#: The physical system, for comparison: unreduced moduli, density and gravity, and the
+#: SJKR pull-off force of the study's contacts (CED scaled with exponent 2/3).
+PHYSICAL_REDUCTIONS = {
+    "stiffness_divisor": 1.0,
+    "density_factor": 1.0,
+    "gravity_factor": 1.0,
+    "cohesion_exponent": 2.0 / 3.0,
+    "stiffness_contrast_cap": None,
+}
+GROUP_PAIRS = (("AM", "AM"), ("AM", "BC"), ("BC", "BC"), ("BC", "wall"))
+
+
+def pair_groups(
+    sim, a: str, b: str, tip_speed: float, feed_speed: float, shear_rate: float
+) -> dict:
+    """Dimensionless groups of one contact pair (wall: a flat of infinite radius and mass).
+
+    Weight, density and size are those of the lighter partner, the one cohesion must
+    hold; the velocity scale is the flight-tip speed of the modelled screws.
+    """
+    r = {k: sim.radius[k] for k in (a, b) if k != "wall"}
+    light = min(r, key=lambda k: mat.sphere_mass(sim.density[k], r[k]))
+    rho, radius = sim.density[light], r[light]
+    r_star = mat.reduced_radius(r[a], r[b]) if b != "wall" else r[a]
+    es = sim.e_star(a, b)
+    ced = sim.cohesion_energy_density.get((a, b), 0.0)
+    weight = mat.sphere_mass(rho, radius) * sim.gravity
+    pull_off = mat.pull_off_force(ced, es, r_star)
+    d = 2.0 * radius
+    cohesive_pressure = pull_off / d**2
+    return {
+        "cohesion_number_ced_over_estar": ced / es,
+        "cohesive_overlap_over_radius": mat.cohesion_overlap(ced, es),
+        "pull_off_force": pull_off,
+        "bond_number_pull_off_over_weight": pull_off / weight if weight > 0 else None,
+        "gravity_overlap_rho_g_d_over_estar": rho * sim.gravity * d / es,
+        "inertial_over_cohesive_stress_rho_v2_over_ced": rho * tip_speed**2 / ced if ced else None,
+        "inertial_stress_over_estar": rho * tip_speed**2 / es,
+        "inertial_number_cohesive": shear_rate * d * math.sqrt(rho / cohesive_pressure)
+        if pull_off > 0
+        else None,
+        "impact_overlap_over_radius_at_tip_speed": mat.impact_overlap(rho, radius, es, tip_speed),
+        "impact_overlap_over_radius_at_feed_speed": mat.impact_overlap(rho, radius, es, feed_speed),
+    }
+
+
+def reduction_report(config: dict, sim, geometry: dict, rpm: float, feed_speed: float) -> dict:
+    """What this preset reduced against the physical system, and the groups that govern the flow.
+
+    The velocity scale is the flight-tip speed at the cut (widest modelled) end of the
+    screws, the shear rate that speed over the channel depth there. The pull-off force
+    is the cohesion scale (Bond number, cohesive inertial number with the cohesive
+    pressure F / d^2). Measured overlaps are added by the run.
+    """
+    phys = config["materials"]
+    scaled = geometry["scaled"]
+    omega = 2.0 * math.pi * rpm / 60.0
+    tip_radius = 0.5 * scaled["screw_tip_diameter_cut"]
+    tip_speed = omega * tip_radius
+    shear_rate = tip_speed / max(scaled["channel_depth_cut"], 1e-12)
+    groups = {
+        f"{a}-{b}": pair_groups(sim, a, b, tip_speed, feed_speed, shear_rate)
+        for a, b in GROUP_PAIRS
+    }
+    return {
+        "stiffness_divisor": sim.stiffness_divisor,
+        "study_stiffness_divisor": mat.STUDY_STIFFNESS_DIVISOR,
+        "stiffness_contrast_cap": sim.stiffness_contrast_cap,
+        "density_factor": sim.density_factor,
+        "gravity_factor": sim.gravity_factor,
+        "cohesion_exponent": sim.cohesion_exponent,
+        "cohesion_scale": sim.cohesion_scale,
+        "youngs_modulus_physical": {k: phys[k]["youngs_modulus"] for k in ("AM", "BC", "wall")},
+        "youngs_modulus_simulated": dict(sim.youngs_modulus),
+        "gravity_simulated": sim.gravity,
+        "keep_length_fraction": geometry.get("keep_length_fraction", 1.0),
+        "outlet_diameter": geometry["outlet_diameter"],
+        "max_revolutions": config["simulation"]["max_revolutions"],
+        "tip_speed": tip_speed,
+        "feed_speed": feed_speed,
+        "shear_rate": shear_rate,
+        "froude_number_at_screw_tip": omega**2 * tip_radius / sim.gravity if sim.gravity else None,
+        "dimensionless_groups": groups,
+        "notes": config["reductions"].get("notes", ""),
+    }
+
+
+# -- the comparison table of docs/model.md ------------------------------------------
+
+#: Rows of the table: label, case, pair (None: a case-level key), key in the groups.
+TABLE_ROWS = (
+    (
+        "Bond number, pull-off force / weight, BC-BC (low; high)",
+        "CD",
+        "BC-BC",
+        "bond_number_pull_off_over_weight",
+    ),
+    ("Bond number AM-BC (low)", "C", "AM-BC", "bond_number_pull_off_over_weight"),
+    ("Bond number BC-wall (low)", "C", "BC-wall", "bond_number_pull_off_over_weight"),
+    ("cohesion number CED/E*, BC-BC (low; high)", "CD", "BC-BC", "cohesion_number_ced_over_estar"),
+    (
+        "resting cohesive overlap / R*, BC-BC (low; high)",
+        "CD",
+        "BC-BC",
+        "cohesive_overlap_over_radius",
+    ),
+    ("resting cohesive overlap / R*, AM-BC (high)", "D", "AM-BC", "cohesive_overlap_over_radius"),
+    ("gravity overlap rho g d / E*, BC-BC", "C", "BC-BC", "gravity_overlap_rho_g_d_over_estar"),
+    (
+        "inertial / cohesive stress rho v^2 / CED, BC-BC (C 500 rpm; E 50 rpm)",
+        "CE",
+        "BC-BC",
+        "inertial_over_cohesive_stress_rho_v2_over_ced",
+    ),
+    (
+        "Froude number omega^2 R / g at the flight tip (C; E)",
+        "CE",
+        None,
+        "froude_number_at_screw_tip",
+    ),
+    ("cohesive inertial number, BC-BC (C; E)", "CE", "BC-BC", "inertial_number_cohesive"),
+    (
+        "impact overlap / R* at the tip speed, BC-BC (C)",
+        "C",
+        "BC-BC",
+        "impact_overlap_over_radius_at_tip_speed",
+    ),
+    (
+        "impact overlap / R* at the feed speed, BC-BC",
+        "C",
+        "BC-BC",
+        "impact_overlap_over_radius_at_feed_speed",
+    ),
+    (
+        "impact overlap / R* at the tip speed, AM-AM (C)",
+        "C",
+        "AM-AM",
+        "impact_overlap_over_radius_at_tip_speed",
+    ),
+)
+
+
+def _merge(base: dict, overlay: dict) -> dict:
+    """Recursive dict update, as Snakemake applies --configfile overlays."""
+    out = dict(base)
+    for key, value in overlay.items():
+        out[key] = _merge(out[key], value) if isinstance(value, dict) and key in out else value
+    return out
+
+
+def preset_configs(root: Path) -> dict[str, dict]:
+    """Configs of the physical system (on the paper's geometry), paper, default and smoke."""
+    root = Path(root)
+    default = yaml.safe_load((root / "config/config.yaml").read_text())
+    paper = _merge(default, yaml.safe_load((root / "config/paper.yaml").read_text()))
+    smoke = _merge(default, yaml.safe_load((root / "config/smoke.yaml").read_text()))
+    physical = _merge(paper, {"reductions": PHYSICAL_REDUCTIONS})
+    return {"physical": physical, "paper": paper, "default": default, "smoke": smoke}
+
+
+def group_table(root: Path) -> str:
+    """Markdown table of the governing groups for the physical system and each preset."""
+    from cathode_dem import config as config_mod
+    from cathode_dem import geometry as geo
+    from cathode_dem import runplan  # imports this module
+
+    configs = preset_configs(root)
+    plans: dict[str, dict[str, dict]] = {}
+    cost: dict[str, dict] = {}
+    for name, cfg in configs.items():
+        cases = {c["case"]: c for c in config_mod.read_cases(Path(root) / cfg["cases"], cfg)}
+        g = cfg["geometry"]
+        with tempfile.TemporaryDirectory() as tmp:
+            geometry = geo.build_geometry(
+                lab=geo.load_lab_parameters(Path(root) / g["lab_parameters"]),
+                outlet_diameter=g["outlet_diameter"],
+                keep_length_fraction=g["keep_length_fraction"],
+                filament_length_diameters=g["filament_length_diameters"],
+                resolution=g.get("resolution", {}),
+                min_clearance=g["min_clearance"],
+                outdir=Path(tmp),
+            )
+        plans[name] = {k: runplan.build_plan(cfg, cases[k], geometry) for k in "CDE"}
+        cost[name] = runplan.estimate_cost(plans[name]["C"])
+    names = list(configs)
+
+    def fmt(v):
+        return "-" if v is None else f"{v:.2g}"
+
+    lines = ["| group | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
+    for label, case_keys, pair, key in TABLE_ROWS:
+        cells = []
+        for name in names:
+            values = []
+            for case in case_keys:
+                red = plans[name][case]["reductions"]
+                values.append(red[key] if pair is None else red["dimensionless_groups"][pair][key])
+            cells.append("; ".join(fmt(v) for v in values))
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    extra = (
+        ("stiffness divisor (BC)", lambda n: plans[n]["C"]["reductions"]["stiffness_divisor"]),
+        ("time step (s)", lambda n: plans[n]["C"]["dt"]),
+        ("screw revolutions, at most", lambda n: plans[n]["C"]["max_revolutions"]),
+        ("particles at a solid fraction of 0.55", lambda n: cost[n]["particles"]),
+        (
+            "particle-steps per revolution at 500 rpm",
+            lambda n: cost[n]["particles"] * 0.12 / plans[n]["C"]["dt"],
+        ),
+    )
+    for label, get in extra:
+        lines.append(f"| {label} | " + " | ".join(fmt(get(n)) for n in names) + " |")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    print(group_table(Path(__file__).resolve().parents[2]))
