@@ -90,6 +90,23 @@ def test_uniform_points_give_unit_rdf(inside, upper):
         assert np.mean(g) == pytest.approx(1.0, abs=0.03), name
 
 
+@pytest.mark.parametrize("centres", [None, 200])
+def test_uniform_points_in_a_thin_slab_give_unit_rdf(centres):
+    """Shells up to three times the slab's thickness: the edge correction carries g."""
+
+    def inside(p):
+        return np.all((p >= 0) & (p <= [100e-6, 100e-6, 12e-6]), axis=1)
+
+    box = ([0.0] * 3, [100e-6, 100e-6, 12e-6])
+    x = structure.uniform_points(inside, *box, 3000, seed=4)
+    types = np.where(np.arange(3000) < 1000, 1, 2)
+    ref = structure.uniform_points(inside, *box, 40000, seed=5)
+    out = structure.partial_rdfs(x, types, np.linspace(2e-6, 36e-6, 18), ref, centres)
+    for name in ("AM-AM", "AM-BC", "BC-BC"):
+        assert np.all(np.abs(out["g"][name] - 1) < 0.12), name
+        assert np.mean(out["g"][name]) == pytest.approx(1.0, abs=0.03), name
+
+
 def test_lattice_rdf_has_hole_and_peak():
     d = 5e-6
     g = np.arange(8) * d

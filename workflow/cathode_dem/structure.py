@@ -126,36 +126,51 @@ def partial_rdfs(
 ) -> dict:
     """Partial radial distribution functions AM-AM, AM-BC, BC-BC in a finite domain.
 
-    Edge correction without the domain's shape: ``reference`` is a large set of
-    ``M`` points uniform in the domain the particles occupy; its pair-distance
-    histogram is the pair-distance distribution of the domain itself.
-    ``g_ab(r) = [C_ab(r) / (N_a N_b)] / [C_ref(r) / (K (M - 1))]`` with ``C``
-    ordered pair counts (``N_b -> N_a - 1`` for a = b) and ``C_ref`` the pairs
-    around the first ``K = reference_centres`` reference points (default all; a
-    smaller K is cheaper, the cost grows as K M). A uniform point set in the same
-    domain gives g = 1. ``g_stderr`` is the Poisson estimate
-    ``g sqrt(1/C_ab + 1/C_ref)``: right at small r, too small where pairs share
-    points (r comparable with the domain).
+    ``g_ab(r) = C_ab(r) / E_ab(r)``: ``C_ab`` counts the b-particles in the shell
+    ``r`` around each a-particle (ordered pairs) and ``E_ab`` is that count
+    expected if the b-particles were uniform in the domain, measured with
+    ``reference``, ``M`` points uniform in it: ``E_ab = R_a(r) (N_b - d_ab) / M``
+    with ``R_a`` the reference points in the shells around the a-particles. The
+    shells' truncation by the domain's edges is the same in ``C`` and ``E``
+    whatever the domain's shape, so a homogeneous packing gives ``g -> 1`` at
+    large ``r``, provided ``x`` and ``reference`` fill the same domain (pass only
+    the particles inside it). Cross pairs use both directions,
+    ``g_ab = 2 C_ab / (E_ab + E_ba)``. ``reference_centres`` caps the particles
+    per type whose shells are counted for ``R`` (an evenly strided subset, its
+    counts scaled up; default all); the cost grows as that number times ``M``.
+    ``g_stderr`` is the Poisson estimate ``g sqrt(1/P + 1/R)``, ``P`` the distinct
+    pairs counted: right at small r, too small where pairs share particles.
     """
-    x = np.asarray(x, dtype=float)
+    x = np.asarray(x, dtype=float).reshape(-1, 3)
     types = np.asarray(types)
     r_edges = np.asarray(r_edges, dtype=float)
-    m = len(reference)
-    k = m if reference_centres is None else min(int(reference_centres), m)
-    ref_pairs = _ordered_pair_counts(cKDTree(reference[:k]), cKDTree(reference), r_edges)
-    ref = ref_pairs / (k * (m - 1.0))
-    trees = {t: cKDTree(x[types == t]) for t in TYPE_NAMES}
-    sizes = {t: int((types == t).sum()) for t in TYPE_NAMES}
+    reference = np.asarray(reference, dtype=float).reshape(-1, 3)
+    ref_tree = cKDTree(reference)
+    points = {t: x[types == t] for t in TYPE_NAMES}
+    trees = {t: cKDTree(p) for t, p in points.items()}
+    ref_raw, ref_per_point = {}, {}
+    for t, p in points.items():
+        step = 1 if reference_centres is None else max(1, -(-len(p) // int(reference_centres)))
+        centres = p[::step]
+        ref_raw[t] = _ordered_pair_counts(cKDTree(centres), ref_tree, r_edges)
+        # R_a / M over all a-particles, from the subset
+        ref_per_point[t] = ref_raw[t] * len(p) / max(len(centres), 1) / max(len(reference), 1)
     g, err = {}, {}
     for ta, tb in ((1, 1), (1, 2), (2, 2)):
         name = f"{TYPE_NAMES[ta]}-{TYPE_NAMES[tb]}"
-        n_pairs = sizes[ta] * (sizes[tb] - (ta == tb))
+        n_a, n_b = len(points[ta]), len(points[tb])
         counts = _ordered_pair_counts(trees[ta], trees[tb], r_edges)
+        if ta == tb:
+            expected = ref_per_point[ta] * (n_a - 1)
+            pairs, ref_n = counts / 2.0, ref_raw[ta]
+        else:
+            expected = 0.5 * (ref_per_point[ta] * n_b + ref_per_point[tb] * n_a)
+            pairs, ref_n = counts, ref_raw[ta] + ref_raw[tb]
         with np.errstate(divide="ignore", invalid="ignore"):
-            g_ab = np.where(ref > 0, counts / n_pairs / ref, np.nan)
-            e_ab = g_ab * np.sqrt(1.0 / counts + 1.0 / ref_pairs)
+            g_ab = np.where(expected > 0, counts / expected, np.nan)
+            e_ab = g_ab * np.sqrt(1.0 / pairs + 1.0 / ref_n)
         g[name] = g_ab
-        err[name] = np.where(counts > 0, e_ab, np.nan)
+        err[name] = np.where(pairs > 0, e_ab, np.nan)
     return {"r": 0.5 * (r_edges[1:] + r_edges[:-1]), "r_edges": r_edges, "g": g, "g_stderr": err}
 
 
