@@ -1,10 +1,11 @@
 """Mixing and filling of the extruder contents, snapshot by snapshot.
 
-Per snapshot: particles inside, fill fraction (particle volume above the
-outlet over the extruder's free volume) and the Lacey mixing index; at the
-final snapshot the partial RDFs AM-AM, AM-BC, BC-BC. The RDF's finite-domain
-correction needs the domain the particles occupy: it is taken as the union of
-cubic cells holding particles, and the reference points are uniform in it.
+Per snapshot: particles inside, fill fraction (particle volume in the modelled
+free volume, between the outlet and the throat, over that volume; the run control
+uses the same measure for its stop) and the Lacey mixing index; at the final
+snapshot the partial RDFs AM-AM, AM-BC, BC-BC. The RDF's finite-domain
+correction needs the domain the particles fill: it is the packing's dense bulk
+(``occupied_cells``), and the reference points are uniform in it.
 """
 
 from __future__ import annotations
@@ -95,18 +96,29 @@ def occupied_domain_points(domain: dict, n: int, seed: int) -> np.ndarray:
     return domain["origin"] + (pick + rng.random((n, 3))) * domain["cell"]
 
 
-def snapshot_metrics(snap: dict, outlet_z: float, free_volume: float, cell: float) -> dict:
-    """Fill level and Lacey index of one snapshot (particles above the outlet plane)."""
-    x, types, radius = snap["x"], snap["type"], snap["radius"]
-    inside = x[:, 2] > outlet_z
-    volume = float(np.sum(4.0 / 3.0 * np.pi * radius[inside] ** 3))
+def in_fill_region(snap: dict, fill_region: dict) -> np.ndarray:
+    """Particles between the planes ``zlo`` (outlet) and ``zhi`` (throat bottom)."""
+    z = snap["x"][:, 2]
+    return (z > fill_region["zlo"]) & (z < fill_region["zhi"])
+
+
+def fill_fraction(snap: dict, fill_region: dict, free_volume: float) -> float:
+    """Solid fraction of the modelled free volume (barrel and die less the screws)."""
+    inside = in_fill_region(snap, fill_region)
+    return float(np.sum(4.0 / 3.0 * np.pi * snap["radius"][inside] ** 3) / free_volume)
+
+
+def snapshot_metrics(snap: dict, fill_region: dict, free_volume: float, cell: float) -> dict:
+    """Fill level and Lacey index (of the particles in the fill region) of one snapshot."""
+    x, types = snap["x"], snap["type"]
+    inside = in_fill_region(snap, fill_region)
     metrics = {
         "index": int(snap.get("index", 0)),
         "time": float(snap["time"]),
         "particles_inside": int(len(x)),
         "n_am": int(np.sum(types == AM)),
         "n_bc": int(np.sum(types == BC)),
-        "fill_fraction": volume / free_volume,
+        "fill_fraction": fill_fraction(snap, fill_region, free_volume),
         "mixing_index": None,
     }
     if inside.sum() >= 10 and 0 < np.sum(types[inside] == AM) < inside.sum():

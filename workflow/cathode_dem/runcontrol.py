@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cathode_dem import mixing
 from cathode_dem import snapshots as snap_io
 from cathode_dem.deck import THERMO_COLUMNS
 from cathode_dem.io import read_json, write_json
@@ -97,13 +98,6 @@ def liggghts_errors(*texts: str) -> list[str]:
             if "ERROR" in line and line.strip() not in found:
                 found.append(line.strip())
     return found
-
-
-def fill_fraction(snap: dict, fill_region: dict, free_volume: float) -> float:
-    """Solid fraction of the modelled free volume: particle volume between the planes over it."""
-    z = snap["x"][:, 2]
-    inside = (z > fill_region["zlo"]) & (z < fill_region["zhi"])
-    return float(np.sum(4.0 / 3.0 * np.pi * snap["radius"][inside] ** 3) / free_volume)
 
 
 def steady_state(
@@ -275,7 +269,7 @@ class CaseRun:
                 + f"\n  log: {self.workdir / log_file}\n  screen output: {screen_file}"
             )
         first, last = rows[0], rows[-1]
-        fill = fill_fraction(
+        fill = mixing.fill_fraction(
             snap_io.read_dump(self.workdir / dump_out), plan["fill_region"], plan["free_volume"]
         )
 

@@ -8,7 +8,8 @@ from cathode_dem.io import read_json, write_json
 
 def main(smk):
     geometry = read_json(smk.input.geometry)
-    outlet_z = geometry["filament"]["origin"][2]
+    scaled = geometry["scaled"]
+    fill_region = {"zlo": scaled["z_outlet"], "zhi": scaled["z_throat_bottom"]}
     free_volume = geometry["volumes"]["free_volume"]
     am_d = smk.params.am_diameter
     series = []
@@ -16,7 +17,7 @@ def main(smk):
     for index in range(count):
         snap = snapshots.read_snapshot(smk.input.snapshots, index)
         snap["index"] = index
-        series.append(mixing.snapshot_metrics(snap, outlet_z, free_volume, 2.0 * am_d))
+        series.append(mixing.snapshot_metrics(snap, fill_region, free_volume, 2.0 * am_d))
     final = snapshots.read_snapshot(smk.input.snapshots, -1)
     record = {
         "case": smk.wildcards.case,
