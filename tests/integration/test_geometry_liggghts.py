@@ -13,6 +13,8 @@ import pytest
 from cathode_dem.geometry import build_geometry, load_lab_parameters, read_stl
 from cathode_dem.meshcheck import rotate
 
+from tests.conftest import load_config
+
 ROOT = Path(__file__).resolve().parents[2]
 PAIR = "model hertz tangential history cohesion sjkr rolling_friction cdt"
 STEPS_PER_REV = 360
@@ -66,19 +68,24 @@ def _deck(geo: dict, period: float) -> str:
 
 
 @pytest.mark.liggghts
-def test_liggghts_loads_meshes_and_turns_screws(tmp_path: Path) -> None:
+@pytest.mark.parametrize("keep_length_fraction", [0.25, "default preset"])
+def test_liggghts_loads_meshes_and_turns_screws(tmp_path: Path, keep_length_fraction) -> None:
+    """Also on the default preset's short screws, whose top cones stand in the throat."""
     if shutil.which("liggghts") is None:
         pytest.skip("LIGGGHTS not installed")
+    if keep_length_fraction == "default preset":
+        keep_length_fraction = load_config()["geometry"]["keep_length_fraction"]
     geo = build_geometry(
         load_lab_parameters(ROOT / "resources" / "extruder_lab.yaml"),
         60e-6,
-        0.25,
+        keep_length_fraction,
         3.0,
         {},
         2e-6,
         tmp_path,
         clearance_angle_step_deg=30.0,
     )
+    assert geo["scaled"]["z_screw_top"] > geo["scaled"]["z_throat_bottom"]
     period = 60.0 / 500.0  # one revolution at 500 rpm
     (tmp_path / "in.test").write_text(_deck(geo, period))
     env = os.environ | {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}

@@ -25,11 +25,22 @@ from cathode_dem.meshcheck import (
 )
 from scipy.spatial import cKDTree
 
+from tests.conftest import load_config
+
 ROOT = Path(__file__).resolve().parents[2]
 LAB_FILE = ROOT / "resources" / "extruder_lab.yaml"
 TARGET = 60e-6
 MIN_CLEARANCE = 2e-6
 AM_DIAMETER = 10e-6
+#: Powder rests on a face flatter than this from the horizontal (above any angle of
+#: repose of the fed powders); the screw's top end must be steeper.
+REPOSE_LIMIT_DEG = 60.0
+#: A face swept by the turning screw moves along its normal by at least this share of
+#: its speed (a helical flight flank: 0.3-0.6); a face of a body of revolution, such as
+#: a flat end across the axis or a cone, moves within its own plane (0) and holds powder
+#: that rests on it.
+MIN_SWEEP = 0.1
+PRESETS = {"default": (), "smoke": ("smoke.yaml",)}
 
 
 @pytest.fixture(scope="module")
@@ -240,6 +251,11 @@ def test_volumes_are_physical(built: tuple[dict, Path]) -> None:
     tip = math.pi / 4 * max(s["screw_tip_diameter_tip"], s["screw_tip_diameter_cut"]) ** 2 * length
     assert 2 * root < vol["screw_volume"] < 2 * tip
     assert 0 < vol["free_volume"] == pytest.approx(vol["barrel_volume"] - vol["screw_volume"])
+    # the top cones stand in the throat, outside the barrel's free volume (16-gon pyramids)
+    n = DEFAULT_RESOLUTION["segments_per_turn"]
+    cone = math.pi / 3 * (s["top_cone_base_diameter"] / 2) ** 2 * s["top_cone_height"]
+    faceted = n / (2 * math.pi) * math.sin(2 * math.pi / n)
+    assert vol["screw_volume_in_throat"] == pytest.approx(2 * faceted * cone, rel=0.01)
     assert vol["filament_volume"] == pytest.approx(math.pi * (TARGET / 2) ** 2 * 5 * TARGET)
 
 
@@ -268,6 +284,115 @@ def test_resolution_and_keep_length_fraction(
     assert short["scaled"]["screw_tip_diameter_cut"] < geo["scaled"]["screw_tip_diameter_cut"]
 
 
+@pytest.fixture(scope="module", params=sorted(PRESETS))
+def preset_built(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> tuple[dict, Path]:
+    """The geometry of a preset (config/config.yaml ``geometry:``, merged with the overlay)."""
+    cfg = load_config(*PRESETS[request.param])["geometry"]
+    out = tmp_path_factory.mktemp(f"geometry_{request.param}")
+    geo = build_geometry(
+        load_lab_parameters(ROOT / cfg["lab_parameters"]),
+        cfg["outlet_diameter"],
+        cfg["keep_length_fraction"],
+        cfg["filament_length_diameters"],
+        cfg["resolution"],
+        cfg["min_clearance"],
+        out,
+        clearance_angle_step_deg=30.0,
+    )
+    return geo, out
+
+
+def _assert_screw_tops_shed_powder(geo: dict, out: Path) -> None:
+    """No screw face at the cut end holds powder fed from the throat.
+
+    Above the cut plane (in the throat, where the feed lands first) every face is
+    steeper than REPOSE_LIMIT_DEG. In the top pitch below it, every face flatter than
+    that must be swept by the turning screw (a flight flank carrying the powder along),
+    not a face of revolution such as a flat cut end.
+    """
+    sc = geo["scaled"]
+    blocks = [inlet["block"] for inlet in geo["inlets"].values()]
+    limit = math.cos(math.radians(REPOSE_LIMIT_DEG))
+    for s in geo["screws"].values():
+        mesh = read_stl(out / s["mesh"])
+        origin, axis = np.array(s["origin"]), np.array(s["axis"])
+        tri = mesh.vertices[mesh.faces]
+        normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        area = 0.5 * np.linalg.norm(normal, axis=1)
+        normal /= 2 * area[:, None]
+        centre = tri.mean(axis=1)
+        assert np.sum(np.einsum("ij,ij->i", centre, normal) * area) > 0  # normals point out
+        in_throat = centre[:, 2] > sc["z_throat_bottom"]
+        assert np.all(normal[in_throat, 2] <= limit), (s["mesh"], normal[in_throat, 2].max())
+        flat = (centre[:, 2] > sc["z_throat_bottom"] - sc["pitch_cut"]) & (normal[:, 2] > limit)
+        speed = np.cross(axis, centre[flat] - origin)
+        sweep = np.abs(np.einsum("ij,ij->i", speed, normal[flat])) / np.linalg.norm(speed, axis=1)
+        assert flat.any() and sweep.min() >= MIN_SWEEP, (s["mesh"], np.sort(sweep)[:5])
+        # the highest point is the cone's apex, on the axis, below every inlet block
+        top = mesh.vertices[np.argmax(mesh.vertices[:, 2])]
+        rel = top - origin
+        assert np.linalg.norm(rel - (rel @ axis) * axis) < 1e-9 * sc["screw_length"]
+        assert top[2] == pytest.approx(sc["z_screw_top"], abs=1e-12)
+        assert top[2] >= sc["z_throat_bottom"] - 1e-12
+        assert all(b[4] >= top[2] + AM_DIAMETER * (1 - 1e-6) for b in blocks)
+    assert sc["top_cone_half_angle_deg"] <= REPOSE_LIMIT_DEG / 2
+    assert sc["top_cone_flank_angle_min_deg"] == pytest.approx(
+        90 - sc["top_cone_half_angle_deg"] - sc["axis_tilt_deg"]
+    )
+    assert sc["top_cone_flank_angle_min_deg"] >= REPOSE_LIMIT_DEG
+    cos_tilt = math.cos(math.radians(sc["axis_tilt_deg"]))
+    assert sc["z_screw_top"] - sc["z_top_cone_base"] == pytest.approx(
+        sc["top_cone_height"] * cos_tilt
+    )
+    assert sc["top_cone_base_diameter"] / 2 == pytest.approx(
+        sc["top_cone_height"] * math.tan(math.radians(sc["top_cone_half_angle_deg"]))
+    )
+    # the cone cuts the flights over the last part of a turn only
+    assert 0 < sc["flight_taper_length"] < sc["pitch_cut"]
+    assert sc["screw_length_full_flight"] + sc["flight_taper_length"] <= (
+        sc["screw_length_modelled"] * (1 + 1e-9)
+    )
+
+
+def test_preset_screw_tops_are_steep_cones_not_shelves(preset_built: tuple[dict, Path]) -> None:
+    geo, out = preset_built
+    _assert_screw_tops_shed_powder(geo, out)
+    sc = geo["scaled"]
+    # the cone stands on the core's cut face, apex up in the throat
+    assert sc["z_screw_top"] > sc["z_throat_bottom"]
+    assert sc["z_top_cone_base"] == pytest.approx(sc["z_throat_bottom"])
+    assert sc["top_cone_base_diameter"] == pytest.approx(sc["screw_root_diameter_cut"])
+
+
+def test_top_cone_is_lowered_into_a_short_throat(lab: dict, tmp_path: Path) -> None:
+    """A throat too short for the whole cone keeps its upper half for the inlet blocks."""
+    geo = _build(lab | {"throat_height": 0.005}, tmp_path)
+    _assert_screw_tops_shed_powder(geo, tmp_path)
+    sc = geo["scaled"]
+    assert sc["z_screw_top"] - sc["z_throat_bottom"] == pytest.approx(0.5 * sc["throat_height"])
+    assert sc["z_top_cone_base"] < sc["z_throat_bottom"]
+    assert sc["top_cone_base_diameter"] < sc["screw_root_diameter_cut"]
+
+
+def test_top_cone_inside_the_cut_length(
+    lab: dict, built: tuple[dict, Path], tmp_path: Path
+) -> None:
+    """top_cone_max_rise = 0: the apex on the cut plane, the inlet blocks one margin above."""
+    geo = _build(lab, tmp_path, keep_length_fraction=0.25, top_cone_max_rise=0.0)
+    _assert_screw_tops_shed_powder(geo, tmp_path)
+    sc, standing = geo["scaled"], built[0]["scaled"]
+    assert sc["z_screw_top"] == pytest.approx(sc["z_throat_bottom"])
+    # full flight, flight taper and cone share the cut length: the flights are shorter
+    parts = ("screw_length_full_flight", "flight_taper_length", "top_cone_height")
+    assert sum(sc[k] for k in parts) == pytest.approx(sc["screw_length_modelled"])
+    assert sc["screw_length_full_flight"] < standing["screw_length_full_flight"]
+    assert geo["volumes"]["screw_volume_in_throat"] == pytest.approx(0.0, abs=1e-20)
+    zlo = sc["z_throat_bottom"] + AM_DIAMETER
+    assert geo["inlets"]["premix"]["block"][4] == pytest.approx(zlo)
+
+
 def test_counter_rotating_variant(lab: dict, tmp_path: Path) -> None:
     geo = _build(lab | {"rotation": "counter", "left_sense": -1}, tmp_path)
     left, right = geo["screws"]["screw_left"], geo["screws"]["screw_right"]
@@ -285,6 +410,11 @@ def test_counter_rotating_variant(lab: dict, tmp_path: Path) -> None:
         ({"min_clearance": 5e-6}, "barrel_clearance scales to"),
         ({"resolution": {"segments": 3}}, "unknown keys"),
         ({"resolution": {"die_segments": 30}}, "multiple of 4"),
+        ({"top_cone_half_angle_deg": 30.0}, "top_cone_half_angle_deg"),  # tilt flattens it
+        ({"top_cone_half_angle_deg": 0.0}, "top_cone_half_angle_deg"),
+        ({"keep_length_fraction": 0.01}, "no full flight is left"),
+        ({"top_cone_max_rise": 0.0, "keep_length_fraction": 0.04}, "no full flight is left"),
+        ({"top_cone_max_rise": -1e-6}, "top_cone_max_rise"),
     ],
 )
 def test_rejects_bad_arguments(lab: dict, tmp_path: Path, change: dict, message: str) -> None:

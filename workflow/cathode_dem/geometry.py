@@ -60,6 +60,18 @@ DEFAULT_RESOLUTION = {
     "filament_segments": 24,
     "filament_axial_segments": 6,
 }
+#: Top end of the modelled screws: a cone about the screw axis, apex up, so that powder
+#: fed from the throat slides off into the flight channel instead of resting on a cut face.
+#: Half-angle from the axis; its flank must stand at least TOP_CONE_MIN_FLANK_DEG from the
+#: horizontal on the side the axis tilt flattens (steeper than any angle of repose).
+TOP_CONE_HALF_ANGLE_DEG = 25.0
+TOP_CONE_MIN_FLANK_DEG = 60.0
+#: By default the apex rises at most this share of the throat height above the cut plane;
+#: a cone taller than that is lowered into the cut length (inlet blocks keep the rest).
+TOP_CONE_MAX_THROAT_SHARE = 0.5
+#: Under the cone the flight ends where its height falls below this share of the
+#: channel depth (lower, its land rows would crowd the flank foot into slivers).
+TOP_CONE_FLIGHT_END_HEIGHT = 0.3
 WALL_MESHES = ("barrel", "die", "throat", "lid", "filament")
 SCREWS = ("screw_left", "screw_right")
 FEEDING_STRATEGIES = {"premix": ["premix"], "sequential": ["premix"], "side_by_side": ["am", "bc"]}
@@ -256,6 +268,59 @@ def _screws(d: _Dims) -> tuple[_Screw, _Screw]:
     return left, right
 
 
+@dataclass(frozen=True)
+class _TopCone:
+    """The cone that ends each screw at the top (``s`` along the axis from the tip end).
+
+    The screw surface is min(flighted profile, cone radius): above ``s_base`` only the
+    cone is left (the core's cut face becomes its base), and between ``s_flight`` and
+    ``s_base`` the cone cuts the flight down to the root, so neither the core nor the
+    flight ends in a face across the axis.
+    """
+
+    half_angle: float  # rad, from the screw axis
+    s_apex: float  # apex, on the axis
+    s_base: float  # the cone meets the root (core) radius
+    s_flight: float  # the cone meets the flight tips: full flights below
+
+    def radius(self, s):
+        return (self.s_apex - np.asarray(s, float)) * math.tan(self.half_angle)
+
+
+def _top_cone(d: _Dims, half_angle_deg: float, max_rise: float | None) -> _TopCone:
+    """Cone on the core's cut face, lowered into the cut length where its apex would rise
+    more than ``max_rise`` (m; default a share of the throat) above the cut plane."""
+    if max_rise is None:
+        max_rise = TOP_CONE_MAX_THROAT_SHARE * d.p["throat_height"]
+    if isinstance(max_rise, bool) or not isinstance(max_rise, int | float) or max_rise < 0:
+        raise GeometryError(f"top_cone_max_rise = {max_rise!r}: must be a length >= 0 in m")
+    worst_flank = 90.0 - half_angle_deg - math.degrees(d.tilt)
+    if not half_angle_deg > 0.0 or worst_flank < TOP_CONE_MIN_FLANK_DEG:
+        raise GeometryError(
+            f"top_cone_half_angle_deg = {half_angle_deg!r}: must be > 0 and leave the cone "
+            f"flank at least {TOP_CONE_MIN_FLANK_DEG:g} deg from the horizontal (axis tilt "
+            f"{math.degrees(d.tilt):.3g} deg)"
+        )
+    k, length = math.tan(math.radians(half_angle_deg)), d.length_modelled
+    rise = min(float(d.r_root(length)) / k, max_rise / math.cos(d.tilt))
+    s_apex = length + rise
+
+    def meets(r0: float, r1: float) -> float:  # where the cone meets radius r0 + (r1 - r0) s / L
+        slope = (r1 - r0) / d.p["screw_length"]
+        return (s_apex * k - r0) / (k + slope)
+
+    p = d.p
+    s_base = meets(0.5 * p["screw_root_diameter_tip"], 0.5 * p["screw_root_diameter_feed"])
+    s_flight = meets(0.5 * p["screw_tip_diameter_tip"], 0.5 * p["screw_tip_diameter_feed"])
+    if s_flight <= 0.0:
+        raise GeometryError(
+            f"keep_length_fraction / top_cone_max_rise: the modelled screws ({length:.3g} m) "
+            f"are shorter than the part of them the top cone cuts ({length - s_flight:.3g} m): "
+            "no full flight is left"
+        )
+    return _TopCone(math.radians(half_angle_deg), s_apex, min(s_base, length), s_flight)
+
+
 # -- structured grids ------------------------------------------------------------------
 
 
@@ -285,6 +350,29 @@ def _tube_volume(pts: np.ndarray, faces: np.ndarray) -> float:
     return float(0.5 * np.sum(centre[:, 0] * area[:, 0] + centre[:, 1] * area[:, 1]))
 
 
+def _tube_volume_below(pts: np.ndarray, faces: np.ndarray, z_cut: float) -> float:
+    """Signed volume of the part of a closed mesh below the plane z = ``z_cut``.
+
+    Triangles are clipped at the plane; the open cut closes with a horizontal face,
+    which adds nothing to the x-y divergence sum of ``_tube_volume``.
+    """
+    tri = pts[faces]
+    below = tri[:, :, 2] <= z_cut
+    pieces = [tri[below.all(axis=1)]]
+    for t in tri[below.any(axis=1) & ~below.all(axis=1)]:
+        poly = []
+        for k in range(3):
+            a, b = t[k], t[(k + 1) % 3]
+            if a[2] <= z_cut:
+                poly.append(a)
+            if (a[2] <= z_cut) != (b[2] <= z_cut):
+                poly.append(a + (z_cut - a[2]) / (b[2] - a[2]) * (b - a))
+        pieces.append(np.array([[poly[0], poly[m], poly[m + 1]] for m in range(1, len(poly) - 1)]))
+    clipped = np.concatenate([piece.reshape(-1, 3, 3) for piece in pieces])
+    flat = clipped.reshape(-1, 3)
+    return _tube_volume(flat, np.arange(len(flat)).reshape(-1, 3))
+
+
 def _oriented(pts: np.ndarray, faces: np.ndarray, outward: bool) -> np.ndarray:
     """Faces wound so that normals point out of (or into) the enclosed volume."""
     return faces if (_tube_volume(pts, faces) > 0) == outward else faces[:, ::-1]
@@ -296,15 +384,19 @@ def _facing_down(pts: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return faces if nz.sum() < 0 else faces[:, ::-1]
 
 
-def _screw_mesh(d: _Dims, scr: _Screw, res: dict) -> tuple[np.ndarray, np.ndarray]:
-    """Closed screw: a helix-aligned grid (rows follow the flight) plus flat end caps.
+def _screw_mesh(d: _Dims, scr: _Screw, res: dict, cone: _TopCone) -> tuple[np.ndarray, np.ndarray]:
+    """Closed screw: a helix-aligned grid (rows follow the flight), a flat tip-end cap
+    and the top cone.
 
     Every grid row is a helix at a fixed flight phase (land edges, flank feet, root
-    points), so flanks and lands are exact with few rows. Near each end, rows
+    points), so flanks and lands are exact with few rows. The grid runs up to the
+    circle where the top cone meets the core (``cone.s_base``); its nodes lie at
+    min(profile, cone) radius, so the cone cuts the flight's top end down to the root,
+    and a fan from that circle to the apex is the bare cone. Near each end, rows
     that run out are closed by a zipper triangulation between neighbouring columns.
     """
     n_root, n_cols = res["root_segments"], res["segments_per_turn"]
-    starts, length = d.p["flight_starts"], d.length_modelled
+    starts, length = d.p["flight_starts"], cone.s_base
     # rows per pitch: land start, land end, flank foot, root points, flank foot; each at
     # flight phase c0 + cl * q_land(s) + cf * q_flank(s) (in pitches from the land centre)
     c0 = np.r_[0.0, 0.0, 0.0, np.arange(1, n_root) / n_root, 1.0]
@@ -335,21 +427,24 @@ def _screw_mesh(d: _Dims, scr: _Screw, res: dict) -> tuple[np.ndarray, np.ndarra
         keys = (ks[:, None] * per_pitch + np.arange(per_pitch)).ravel().astype(float)
         s = s.ravel()
         tip_row = np.broadcast_to(on_tip, (len(ks), per_pitch)).ravel()
-        r = np.where(tip_row, d.r_tip(s), d.r_root(s))
-        ends = scr.point(
-            [0.0, length],
-            [theta, theta],
-            [profile_radius(0.0, c), profile_radius(length, float(d.phase(length)) + c)],
-        )
+        r = np.minimum(np.where(tip_row, d.r_tip(s), d.r_root(s)), cone.radius(s))
+        r_ends = [profile_radius(0.0, c), float(cone.radius(length))]
+        ends = scr.point([0.0, length], [theta, theta], r_ends)
         nodes = scr.point(s, np.full(len(s), theta), r)
         # rows closer to an end than a fraction of the column spacing would make slivers
         near = 0.4 * 2.0 * math.pi * r / n_cols
         keep = (s > 0.0) & (s < length)
         keep &= np.linalg.norm(nodes - ends[0], axis=1) > near
         keep &= np.linalg.norm(nodes - ends[1], axis=1) > near
+        # where the cone has cut a flight almost to the root, its land rows would lie
+        # within a flank's width of the flank foot (slivers): the flight ends there, both
+        # land rows at once (one left alone would span land and flank, flatter than the cone)
+        high = r - d.r_root(s) > TOP_CONE_FLIGHT_END_HEIGHT * (d.r_tip(s) - d.r_root(s))
+        high = high.reshape(len(ks), per_pitch)[:, :2].all(axis=1)
+        keep &= ~tip_row | np.repeat(high, per_pitch)
         s, keys, r = s[keep], keys[keep], r[keep]
         s = np.r_[0.0, s, length]
-        r = np.r_[profile_radius(0.0, c), r, profile_radius(length, float(d.phase(length)) + c)]
+        r = np.r_[r_ends[0], r, r_ends[1]]
         ids = np.arange(len(s)) + sum(len(p) for p in pts)
         pts.append(scr.point(s, np.full(len(s), theta), r))
         columns.append((ids, np.r_[-np.inf, keys, np.inf]))
@@ -375,13 +470,60 @@ def _screw_mesh(d: _Dims, scr: _Screw, res: dict) -> tuple[np.ndarray, np.ndarra
                 faces += _quad(a_ids[i], b_ids[k], b_ids[k + 1], a_ids[i + 1], pts_arr)
                 i += 1
                 k += 1
-    bottom, top = len(pts_arr), len(pts_arr) + 1
-    pts_arr = np.vstack([pts_arr, scr.origin, scr.origin - length * scr.axis])
+    bottom = len(pts_arr)
+    pts_arr = np.vstack([pts_arr, scr.origin])
     for j in range(n_cols):
         a_ids, b_ids = columns[j][0], columns[(j + 1) % n_cols][0]
-        faces += [(bottom, b_ids[0], a_ids[0]), (top, a_ids[-1], b_ids[-1])]
-    faces_arr = np.array(faces, dtype=int)
+        faces.append((bottom, b_ids[0], a_ids[0]))
+    pts_arr, cap = _cone_cap(scr, cone, pts_arr, np.array([ids[-1] for ids, _ in columns]))
+    faces_arr = np.array(faces + cap, dtype=int)
     return pts_arr, _oriented(pts_arr, faces_arr, outward=True)
+
+
+def _cone_cap(
+    scr: _Screw, cone: _TopCone, pts: np.ndarray, ring: np.ndarray
+) -> tuple[np.ndarray, list[tuple[int, int, int]]]:
+    """The bare cone from the grid's top circle (vertex ids ``ring``, at equal angles from
+    0) to the apex: a fan, after coarser rings where the fan's apex angle would be small.
+
+    A coarser ring's chords touch the cone at their middles (its nodes stand out of the
+    cone by the sagitta), so that no face between two rings is flatter than the cone.
+    """
+    faces: list[tuple[int, int, int]] = []
+    s, half = cone.s_base, cone.half_angle
+    angles = 2.0 * math.pi * np.arange(len(ring)) / len(ring)
+    # the fan's apex angle is about 2 pi sin(half-angle) / nodes: keep it above ~7 degrees
+    while len(ring) > 3 and 2.0 * math.pi * math.sin(half) / len(ring) < math.radians(7.0):
+        step = 2.0 * math.pi * float(cone.radius(s)) / len(ring)  # one chord up the slant
+        if cone.radius(s + step * math.cos(half)) < 0.5 * cone.radius(s):
+            break
+        s += step * math.cos(half)
+        n_upper = max(3, math.ceil(len(ring) / 2))
+        upper = 2.0 * math.pi * np.arange(n_upper) / n_upper
+        new = len(pts) + np.arange(len(upper))
+        r_upper = cone.radius(s) / math.cos(math.pi / n_upper)
+        pts = np.vstack([pts, scr.point(np.full(n_upper, s), upper, np.full(n_upper, r_upper))])
+        i = k = 0
+        while i < len(ring) or k < len(upper):  # zipper by angle, counter-clockwise
+            next_a = angles[i + 1] if i + 1 < len(ring) else 2.0 * math.pi
+            next_b = upper[k + 1] if k + 1 < len(upper) else 2.0 * math.pi
+            a0, a1 = ring[i % len(ring)], ring[(i + 1) % len(ring)]
+            b0, b1 = new[k % len(upper)], new[(k + 1) % len(upper)]
+            if k == len(upper) or (i < len(ring) and next_a < next_b - 1e-12):
+                faces.append((a0, a1, b0))
+                i += 1
+            elif i == len(ring) or next_b < next_a - 1e-12:
+                faces.append((a0, b1, b0))
+                k += 1
+            else:
+                faces += _quad(a0, a1, b1, b0, pts)
+                i += 1
+                k += 1
+        ring, angles = new, upper
+    apex = len(pts)
+    pts = np.vstack([pts, scr.origin - cone.s_apex * scr.axis])
+    faces += [(apex, ring[j], ring[(j + 1) % len(ring)]) for j in range(len(ring))]
+    return pts, faces
 
 
 def _bisect(f, lo: np.ndarray, hi: np.ndarray, iterations: int = 60) -> np.ndarray:
@@ -612,7 +754,7 @@ def _swept_bounds(mesh: Mesh, scr: _Screw) -> np.ndarray:
     return np.array([(centre - reach).min(axis=0), (centre + reach).max(axis=0)])
 
 
-def _scaled_dimensions(d: _Dims, scale: float, triangles_total: int) -> dict:
+def _scaled_dimensions(d: _Dims, cone: _TopCone, scale: float, triangles_total: int) -> dict:
     p, s_cut, full = d.p, d.length_modelled, d.p["screw_length"]
     out = {k: p[k] for k in LENGTH_KEYS}
     out.update(
@@ -635,6 +777,19 @@ def _scaled_dimensions(d: _Dims, scale: float, triangles_total: int) -> dict:
         centre_distance_cut=float(d.centre_distance(s_cut)),
         barrel_diameter_cut=float(2 * d.r_barrel(s_cut)),
         flight_turns_modelled=float(d.phase(s_cut)) / p["flight_starts"],
+        # top cone; lengths along the screw axis (tilted by axis_tilt_deg from vertical)
+        top_cone_half_angle_deg=math.degrees(cone.half_angle),  # from the screw axis
+        # its flank from the horizontal where the axis tilt flattens it most
+        top_cone_flank_angle_min_deg=90.0 - math.degrees(cone.half_angle + d.tilt),
+        top_cone_height=cone.s_apex - cone.s_base,  # base circle (on the core) to apex
+        top_cone_base_diameter=float(2 * cone.radius(cone.s_base)),
+        top_cone_apex_above_cut=cone.s_apex - s_cut,
+        # below the cone's base the cone cuts the flight down to the root over this length
+        # (the mesh ends the flight where less than TOP_CONE_FLIGHT_END_HEIGHT is left)
+        flight_taper_length=cone.s_base - cone.s_flight,
+        screw_length_full_flight=cone.s_flight,  # from the tip end
+        z_top_cone_base=d.z_tip + cone.s_base * math.cos(d.tilt),  # its centre, on the axis
+        z_screw_top=d.z_tip + cone.s_apex * math.cos(d.tilt),  # the apex
         filament_diameter=p["outlet_diameter"],
         filament_length=p["filament_length"],
         z_outlet=0.0,
@@ -661,12 +816,20 @@ def build_geometry(
     insertion_margin: float = 10e-6,
     clearance_angle_step_deg: float = 2.0,
     rules: MeshRules | None = None,
+    top_cone_half_angle_deg: float = TOP_CONE_HALF_ANGLE_DEG,
+    top_cone_max_rise: float | None = None,
 ) -> dict:
     """Scale the lab extruder to ``outlet_diameter``, write outdir/*.stl and geometry.json.
 
     ``keep_length_fraction`` (0 < f <= 1) keeps only the tip-end fraction f of the
     screws (barrel and throat start there); ``insertion_margin`` is the gap between
-    the inlet blocks and every wall (at least one AM diameter). Every mesh is
+    the inlet blocks and every wall (at least one AM diameter). Each screw ends at
+    the top in a cone of ``top_cone_half_angle_deg`` (from its axis) standing on the
+    core's cut face, apex up in the throat (the inlet blocks start above it); the cone
+    also cuts the flight's last part of a turn down to the root, so nothing at the cut
+    end is a shelf for the fed powder. Where the apex would rise more than
+    ``top_cone_max_rise`` (m; default half the throat height) above the cut plane, the
+    cone stands lower, replacing the top of the core inside the cut length. Every mesh is
     validated (element rules, simulation box, clearances over one revolution in
     steps of ``clearance_angle_step_deg``) before anything is written; any defect
     raises GeometryError. Returns the geometry.json content.
@@ -694,10 +857,11 @@ def build_geometry(
             )
     d = _Dims(scaled, keep_length_fraction * scaled["screw_length"])
     left, right = _screws(d)
+    cone = _top_cone(d, top_cone_half_angle_deg, top_cone_max_rise)
 
     raw: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     for scr in (left, right):
-        raw[scr.name] = _screw_mesh(d, scr, res)
+        raw[scr.name] = _screw_mesh(d, scr, res, cone)
     raw |= _wall_meshes(d, left, res)
     screw_top_z = max(float(raw[s][0][:, 2].max()) for s in SCREWS)
     inlets = _inlets(d, raw["lid"][0][:-2], screw_top_z, insertion_margin)
@@ -735,7 +899,11 @@ def build_geometry(
     barrel_volume = -_tube_volume(meshes["barrel"].vertices, meshes["barrel"].faces) - _tube_volume(
         meshes["die"].vertices, meshes["die"].faces
     )
-    screw_volume = sum(_tube_volume(meshes[s].vertices, meshes[s].faces) for s in SCREWS)
+    # the barrel ends at the throat bottom; the cone above it stands in the throat
+    screw_volume = sum(
+        _tube_volume_below(meshes[s].vertices, meshes[s].faces, d.z_top) for s in SCREWS
+    )
+    screw_volume_total = sum(_tube_volume(meshes[s].vertices, meshes[s].faces) for s in SCREWS)
     r_out = 0.5 * outlet_diameter
     triangles = {name: s["triangles"] for name, s in stats.items()}
     wall_names = (*SCREWS, *WALL_MESHES)
@@ -746,7 +914,7 @@ def build_geometry(
         "keep_length_fraction": keep_length_fraction,
         "filament_length_diameters": filament_length_diameters,
         "lab": lab,
-        "scaled": _scaled_dimensions(d, scale, sum(triangles[n] for n in wall_names)),
+        "scaled": _scaled_dimensions(d, cone, scale, sum(triangles[n] for n in wall_names)),
         "resolution": res,
         "meshes": {name: f"{name}.stl" for name in wall_names},
         "screws": {
@@ -774,6 +942,7 @@ def build_geometry(
             "free_volume": barrel_volume - screw_volume,
             "barrel_volume": barrel_volume,
             "screw_volume": screw_volume,
+            "screw_volume_in_throat": screw_volume_total - screw_volume,
             "filament_volume": math.pi * r_out**2 * scaled["filament_length"],
         },
         "triangles": triangles,
