@@ -62,7 +62,12 @@ def test_drifting_composition_keeps_going():
 
 def test_no_outflow_is_not_steady():
     segs = _segments([0.0] * 10)
-    assert not _check(segs)[0]
+    stationary, metrics = _check(segs)
+    assert not stationary
+    # recorded as unknown, never as an infinity that strict JSON readers reject
+    assert metrics["outlet_flow_relative_change"] is None
+    assert metrics["outlet_am_fraction_change"] is None
+    assert metrics["outlet_am_volume_fraction_halves"] == [None, None]
 
 
 def test_steady_outflow_from_an_unfilled_extruder_is_not_steady():

@@ -131,15 +131,16 @@ def steady_state(
 
     (f1, a1, n1, c1), (f2, a2, n2, c2) = summary(halves[0]), summary(halves[1])
     mean_flow = 0.5 * (f1 + f2)
-    flow_change = abs(f2 - f1) / mean_flow if mean_flow > 0 else float("inf")
-    am_change = abs(a2 - a1) if not (math.isnan(a1) or math.isnan(a2)) else float("inf")
+    # None: nothing left the outlet in a half, so neither can be judged stationary
+    flow_change = abs(f2 - f1) / mean_flow if mean_flow > 0 else None
+    am_change = abs(a2 - a1) if not (math.isnan(a1) or math.isnan(a2)) else None
     min_fill = min(s["fill_fraction"] for s in recent)
     filled = min_fill >= cfg["min_fill_fraction"]
     metrics.update(
         outlet_mass_flow=mean_flow,
         outlet_mass_flow_halves=[f1, f2],
         outlet_flow_relative_change=flow_change,
-        outlet_am_volume_fraction_halves=[a1, a2],
+        outlet_am_volume_fraction_halves=[None if math.isnan(a) else a for a in (a1, a2)],
         outlet_am_fraction_change=am_change,
         particles_out_in_window=n1 + n2,
         fill_fraction_halves=[c1, c2],
@@ -154,7 +155,9 @@ def steady_state(
     stationary = (
         filled
         and abs(c2 - c1) <= cfg["fill_tolerance"]
+        and flow_change is not None
         and flow_change <= cfg["flow_tolerance"]
+        and am_change is not None
         and am_change <= cfg["am_fraction_tolerance"]
         and n1 + n2 >= cfg["min_particles_out"]
     )
