@@ -10,6 +10,12 @@ stderr.
 
     python bench/invariance.py [--quick] [--out results/invariance/invariance.json]
         [--cohesion low] [--workdir results/invariance/work] [--tip-diameter 177e-6]
+        [--overlay proposal.yaml ...]
+
+``--overlay FILE`` (repeatable, applied in order) deep-merges a YAML file into both
+presets' configs, after config.yaml and paper.yaml, so a proposed value (say a
+``cohesion:`` set) is checked at both reductions without editing config/. Without
+``--out``/``--workdir`` its results go to names carrying the file's stem.
 """
 
 from __future__ import annotations
@@ -19,10 +25,23 @@ import shlex
 import sys
 from pathlib import Path
 
+import yaml
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow"))
 
 from cathode_dem import invariance  # noqa: E402
+
+
+def load_overlays(paths: list[Path]) -> dict:
+    """The YAML files deep-merged in order into one overlay (each must be a mapping)."""
+    merged: dict = {}
+    for path in paths:
+        data = yaml.safe_load(Path(path).read_text()) or {}
+        if not isinstance(data, dict):
+            raise SystemExit(f"--overlay {path}: not a YAML mapping")
+        merged = invariance.deep_merge(merged, data)
+    return merged
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -40,8 +59,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--workdir",
         type=Path,
-        default=ROOT / "results" / "invariance" / "work",
-        help="run folders (decks, meshes, logs, dumps)",
+        default=None,
+        help="run folders (decks, meshes, logs, dumps); default results/invariance/work"
+        " (work_<overlay stems> with --overlay)",
     )
     parser.add_argument(
         "--tip-diameter",
@@ -53,10 +73,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--root", type=Path, default=ROOT, help="repository with config/ (default: this one)"
     )
+    parser.add_argument(
+        "--overlay",
+        type=Path,
+        action="append",
+        default=[],
+        metavar="FILE",
+        help="YAML deep-merged into both presets' configs (repeatable, in order)",
+    )
     args = parser.parse_args(argv)
     mode = "quick" if args.quick else "full"
+    overlay = load_overlays(args.overlay)
+    tag = "".join(f"_{p.stem}" for p in args.overlay)
     out = args.out or ROOT / "results" / "invariance" / (
-        "invariance_quick.json" if args.quick else "invariance.json"
+        f"invariance{'_quick' if args.quick else ''}{tag}.json"
+    )
+    workdir = (
+        args.workdir
+        if args.workdir is not None
+        else ROOT / "results" / "invariance" / (f"work{tag}")
     )
     command = "python bench/invariance.py " + " ".join(
         shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv)
@@ -65,10 +100,11 @@ def main(argv: list[str] | None = None) -> int:
         root=args.root,
         mode=mode,
         cohesion=args.cohesion,
-        workdir=args.workdir,
+        workdir=workdir,
         out=out,
         tip_diameter=args.tip_diameter,
         command=command.strip(),
+        overlay=overlay,
     )
     print(invariance.markdown_table(result))
     print(f"[invariance] written {out} ({result['wall_time_s']:.0f} s)", file=sys.stderr)

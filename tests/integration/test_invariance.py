@@ -8,6 +8,7 @@ the paper preset is what the check measures, so it is not asserted here.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import shutil
 import subprocess
@@ -16,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from cathode_dem import invariance as inv
 from cathode_dem.io import read_json
 from cathode_dem.materials import pair_map
@@ -52,6 +54,35 @@ def quick(tmp_path_factory) -> tuple[dict, Path]:
     assert "| porosity, filament section |" in proc.stdout  # the Markdown table
     assert "[invariance] paper" in proc.stderr and "[invariance] default" in proc.stderr
     return read_json(out), tmp
+
+
+def _bench_module():
+    spec = importlib.util.spec_from_file_location(
+        "bench_invariance", ROOT / "bench" / "invariance.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_overlay_is_merged_into_both_presets(tmp_path) -> None:
+    """``--overlay``: the YAML files, merged in order, reach both presets' simulated CED."""
+    first, second = tmp_path / "a.yaml", tmp_path / "b.yaml"
+    first.write_text(yaml.safe_dump({"cohesion": {"low": {"BC-BC": 1.0e4, "AM-BC": 2.0e4}}}))
+    second.write_text(yaml.safe_dump({"cohesion": {"low": {"AM-BC": 9.0e3}}}))
+    overlay = _bench_module().load_overlays([first, second])
+    assert overlay == {"cohesion": {"low": {"BC-BC": 1.0e4, "AM-BC": 9.0e3}}}
+    plain, merged = inv.preset_configs(ROOT), inv.preset_configs(ROOT, overlay)
+    for preset in PRESETS:
+        low = merged[preset]["cohesion"]["low"]
+        assert low["BC-BC"] == 1.0e4 and low["AM-BC"] == 9.0e3
+        assert low["BC-wall"] == plain[preset]["cohesion"]["low"]["BC-wall"]  # untouched keys
+        assert merged[preset]["cohesion"]["high"] == plain[preset]["cohesion"]["high"]
+        assert merged[preset]["reductions"] == plain[preset]["reductions"]  # presets kept apart
+        settings = inv.run_settings(merged[preset], "low", preset)
+        ced = pair_map(settings["materials"]["cohesion_energy_density"])
+        assert ced[("BC", "BC")] == pytest.approx(1.0e4 * settings["cohesion_scale"])
+    assert merged["paper"]["reductions"]["stiffness_divisor"] == 1000
 
 
 def test_meshes_pass_the_project_checks_and_the_deck_is_the_projects(tmp_path) -> None:

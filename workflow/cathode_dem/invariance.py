@@ -206,11 +206,17 @@ def deep_merge(base: dict, overlay: dict) -> dict:
     return out
 
 
-def preset_configs(root: Path) -> dict[str, dict]:
-    """``{"paper": config.yaml deep-merged with paper.yaml, "default": config.yaml}``."""
+def preset_configs(root: Path, overlay: dict | None = None) -> dict[str, dict]:
+    """``{"paper": config.yaml deep-merged with paper.yaml, "default": config.yaml}``.
+
+    ``overlay`` (optional) is deep-merged into both, last, so a proposed value (e.g. a
+    ``cohesion`` set) is checked at both reductions without editing config files.
+    """
     root = Path(root)
     default = yaml.safe_load((root / "config" / "config.yaml").read_text())
     paper = deep_merge(default, yaml.safe_load((root / "config" / "paper.yaml").read_text()))
+    if overlay:
+        default, paper = deep_merge(default, overlay), deep_merge(paper, overlay)
     return {"paper": paper, "default": default}
 
 
@@ -1275,11 +1281,16 @@ def run_check(
     protocol: Protocol | None = None,
     command: str = "",
     timeout: float | None = None,
+    overlay: dict | None = None,
 ) -> dict:
-    """Prepare the plug, run both reductions, compare; write the JSON to ``out`` (atomically)."""
+    """Prepare the plug, run both reductions, compare; write the JSON to ``out`` (atomically).
+
+    ``overlay`` is deep-merged into both presets' configs (``preset_configs``) and
+    recorded in the result, with the cohesion set it produced.
+    """
     root = Path(root)
     protocol = protocol or PROTOCOLS[mode]
-    configs = preset_configs(root)
+    configs = preset_configs(root, overlay)
     if protocol.packing_fraction is None:
         protocol = replace(
             protocol, packing_fraction=float(configs["default"]["feed"]["packing_fraction"])
@@ -1301,6 +1312,8 @@ def run_check(
         "command": command,
         "mode": protocol.mode,
         "cohesion": cohesion,
+        "overlay": overlay or {},
+        "cohesion_energy_density": {p: configs[p]["cohesion"][cohesion] for p in configs},
         "protocol": asdict(protocol),
         "die_half_angle_deg": protocol.die.half_angle_deg,
         "piston_speed": speed,
@@ -1452,6 +1465,11 @@ def markdown_table(result: dict) -> str:
         f"{100 * TOLERANCE:.0f} % on the first three rows: "
         f"**{'pass' if comp['agree'] else 'fail'}**."
     )
+    if result.get("overlay"):
+        ced = result["cohesion_energy_density"]["paper"]
+        pairs = ", ".join(f"{k} {v:g}" for k, v in ced.items() if v)
+        caption += f" Config overlay applied to both presets; CED `{result['cohesion']}` (J/m3, "
+        caption += f"at E/1000): {pairs}."
     header = [
         f"| metric | paper: {_reduction_label(p)} | default: {_reduction_label(d)} | "
         "default vs paper | within 10 % |",
