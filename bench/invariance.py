@@ -15,7 +15,8 @@ stderr.
 ``--overlay FILE`` (repeatable, applied in order) deep-merges a YAML file into both
 presets' configs, after config.yaml and paper.yaml, so a proposed value (say a
 ``cohesion:`` set) is checked at both reductions without editing config/. Without
-``--out``/``--workdir`` its results go to names carrying the file's stem.
+``--out``/``--workdir`` its results go to names carrying the cohesion set and the
+file's stem (``invariance_high_overlay-ced.json``, ``work_high_overlay-ced/``).
 """
 
 from __future__ import annotations
@@ -84,7 +85,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     mode = "quick" if args.quick else "full"
     overlay = load_overlays(args.overlay)
-    tag = "".join(f"_{p.stem}" for p in args.overlay)
+    # overlay results never take the plain names (invariance[_quick].json, work/)
+    tag = "".join(f"_overlay-{p.stem}" for p in args.overlay)
+    if tag:
+        tag = f"_{args.cohesion}{tag}"
     out = args.out or ROOT / "results" / "invariance" / (
         f"invariance{'_quick' if args.quick else ''}{tag}.json"
     )
