@@ -80,7 +80,8 @@ contact:
 # them by reductions.cohesion_exponent (materials.simulated_materials).
 # Low: CED/E* = 0.016 for BC-BC, resting overlap 0.6 % of R* (LIGGGHTS's sjkr
 # area, 2 pi R* delta), BC-BC Bond number (pull-off force over a BC particle's
-# weight) ~200: a cohesive paste. High: three times more between AM-BC and
+# weight) 64: a cohesive paste. bench/invariance.py finds both sets too weak for
+# the study's dense-suspension criterion in the filament (docs/model.md). High: three times more between AM-BC and
 # BC-BC, standing in for a more viscous melt (lower extrusion temperature);
 # resting overlap 5 % of R*. AM-AM carries no binder, hence no cohesion.
 cohesion:
