@@ -8,9 +8,11 @@ study:
   name: default
   preset: default
   description: >-
-    Laptop-scale reproduction: the study's extruder scaled to a 60 um outlet,
-    only the tip end of the screws modelled, stiffness reduced beyond the
-    study's factor 1000 and a short simulated time.
+    Laptop scale: the study's extruder scaled to a 60 um outlet, only the tip
+    end of the screws modelled and flood-fed, stiffness divided by 1e6 with
+    cohesion and gravity alike (the study's statics kept; its reduction fails
+    the invariance check against the study's, docs/model.md), at most 4 screw
+    revolutions.
   # Seed of every random choice (insertion); same config and rank count, same result.
   seed: 20261214
 
