@@ -13,29 +13,13 @@ STATIC = (
 INERTIAL = ("inertial_over_cohesive_stress_rho_v2_over_ced", "inertial_stress_over_estar")
 
 
-def _sim(config, **reductions):
-    f = mat.formulation_from_components(
-        config["formulation"]["components"], config["formulation"]["am_components"]
-    )
-    base = {
-        "stiffness_divisor": 1000.0,
-        "density_factor": 1.0,
-        "gravity_factor": 1.0,
-        "cohesion_exponent": 1.0,
-        "stiffness_contrast_cap": None,
-    }
-    return mat.simulated_materials(
-        config["materials"], f, config["cohesion"]["low"], base | reductions, 9.81
-    )
-
-
 def _groups(sim, pair=("BC", "BC")):
     return groups.pair_groups(sim, *pair, tip_speed=4e-3, feed_speed=0.02, shear_rate=100.0)
 
 
-def test_cohesion_and_gravity_scaled_with_stiffness_keep_every_static_group(default_config):
-    study = _groups(_sim(default_config))
-    reduced = _groups(_sim(default_config, stiffness_divisor=1e6, gravity_factor=1e-3))
+def test_cohesion_and_gravity_scaled_with_stiffness_keep_every_static_group(reduced_materials):
+    study = _groups(reduced_materials())
+    reduced = _groups(reduced_materials(stiffness_divisor=1e6, gravity_factor=1e-3))
     for key in STATIC:
         assert reduced[key] == pytest.approx(study[key], rel=1e-9), key
     # ... and inertia weighs 1000 times more against them (the cohesive inertial number 32x)
@@ -45,9 +29,9 @@ def test_cohesion_and_gravity_scaled_with_stiffness_keep_every_static_group(defa
     assert ratio == pytest.approx(1000**0.5)
 
 
-def test_pull_off_law_keeps_the_force_ratios_and_moves_the_overlap(default_config):
-    study = _groups(_sim(default_config))
-    reduced = _groups(_sim(default_config, stiffness_divisor=1e6, cohesion_exponent=2 / 3))
+def test_pull_off_law_keeps_the_force_ratios_and_moves_the_overlap(reduced_materials):
+    study = _groups(reduced_materials())
+    reduced = _groups(reduced_materials(stiffness_divisor=1e6, cohesion_exponent=2 / 3))
     assert reduced["bond_number_pull_off_over_weight"] == pytest.approx(
         study["bond_number_pull_off_over_weight"]
     )
@@ -56,8 +40,8 @@ def test_pull_off_law_keeps_the_force_ratios_and_moves_the_overlap(default_confi
     assert growth == pytest.approx(1000 ** (2 / 3))
 
 
-def test_bond_number_is_the_pull_off_force_over_the_lighter_weight(default_config):
-    sim = _sim(default_config)
+def test_bond_number_is_the_pull_off_force_over_the_lighter_weight(reduced_materials):
+    sim = reduced_materials()
     g = _groups(sim, ("AM", "BC"))
     r_am, r_bc = sim.radius["AM"], sim.radius["BC"]
     force = mat.pull_off_force(

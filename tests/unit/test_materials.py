@@ -43,25 +43,9 @@ def test_rayleigh_time_of_the_notes_example():
     assert t == pytest.approx(1.43e-7, rel=0.02)
 
 
-def _reduced(config, **reductions):
-    f = mat.formulation_from_components(
-        config["formulation"]["components"], config["formulation"]["am_components"]
-    )
-    base = {
-        "stiffness_divisor": 1000,
-        "density_factor": 1,
-        "gravity_factor": 1.0,
-        "cohesion_exponent": 1.0,
-        "stiffness_contrast_cap": None,
-    }
-    return mat.simulated_materials(
-        config["materials"], f, config["cohesion"]["low"], base | reductions, 9.81
-    )
-
-
-def test_reductions_apply_to_every_material_and_keep_cohesion_number(default_config):
-    study = _reduced(default_config)
-    reduced = _reduced(default_config, stiffness_divisor=1e5, density_factor=4, gravity_factor=0.5)
+def test_reductions_apply_to_every_material_and_keep_cohesion_number(reduced_materials):
+    study = reduced_materials()
+    reduced = reduced_materials(stiffness_divisor=1e5, density_factor=4, gravity_factor=0.5)
     for k in ("AM", "BC", "wall"):
         assert reduced.youngs_modulus[k] == pytest.approx(study.youngs_modulus[k] / 100)
     for k in ("AM", "BC"):
@@ -77,9 +61,9 @@ def test_reductions_apply_to_every_material_and_keep_cohesion_number(default_con
     assert dt_reduced / dt_study == pytest.approx(20.0)
 
 
-def test_cohesion_exponent_two_thirds_keeps_the_pull_off_force(default_config):
-    study = _reduced(default_config)
-    reduced = _reduced(default_config, stiffness_divisor=1e5, cohesion_exponent=2 / 3)
+def test_cohesion_exponent_two_thirds_keeps_the_pull_off_force(reduced_materials):
+    study = reduced_materials()
+    reduced = reduced_materials(stiffness_divisor=1e5, cohesion_exponent=2 / 3)
     r_star = 0.25 * study.diameter["BC"]
 
     def force(sim):
@@ -98,9 +82,9 @@ def test_cohesion_exponent_two_thirds_keeps_the_pull_off_force(default_config):
     )
 
 
-def test_stiffness_contrast_cap_limits_stiff_types_only(default_config):
-    capped = _reduced(default_config, stiffness_divisor=1e6, stiffness_contrast_cap=25)
-    free = _reduced(default_config, stiffness_divisor=1e6)
+def test_stiffness_contrast_cap_limits_stiff_types_only(reduced_materials):
+    capped = reduced_materials(stiffness_divisor=1e6, stiffness_contrast_cap=25)
+    free = reduced_materials(stiffness_divisor=1e6)
     assert capped.youngs_modulus["BC"] == free.youngs_modulus["BC"]
     assert capped.youngs_modulus["AM"] == pytest.approx(25 * free.youngs_modulus["BC"])
     assert capped.youngs_modulus["wall"] == pytest.approx(25 * free.youngs_modulus["BC"])
