@@ -32,6 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow"))
 
 from cathode_dem import invariance  # noqa: E402
+from cathode_dem.config import deep_merge  # noqa: E402
 
 
 def load_overlays(paths: list[Path]) -> dict:
@@ -41,7 +42,7 @@ def load_overlays(paths: list[Path]) -> dict:
         data = yaml.safe_load(Path(path).read_text()) or {}
         if not isinstance(data, dict):
             raise SystemExit(f"--overlay {path}: not a YAML mapping")
-        merged = invariance.deep_merge(merged, data)
+        merged = deep_merge(merged, data)
     return merged
 
 

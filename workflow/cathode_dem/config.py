@@ -9,6 +9,7 @@ ranges and unknown keys; ``check_semantics`` checks what a schema cannot
 
 from __future__ import annotations
 
+import copy
 import csv
 import math
 import re
@@ -221,3 +222,32 @@ def validate(config: dict, root: Path = ROOT) -> list[dict]:
     cases = read_cases(root / config["cases"], config)
     check_figures(config, [c["case"] for c in cases])
     return cases
+
+
+def deep_merge(base: dict, overlay: dict) -> dict:
+    """Recursive dict update, as Snakemake applies --configfile overlays (returns a copy)."""
+    out = copy.deepcopy(base)
+    for key, value in overlay.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = deep_merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def preset_configs(root: Path, overlay: dict | None = None) -> dict[str, dict]:
+    """The presets as Snakemake sees them: config.yaml, and it with each overlay preset.
+
+    ``overlay`` (optional) is deep-merged into every preset, last, so a proposed value
+    can be tried at every preset's reductions without editing config files.
+    """
+    root = Path(root)
+    default = yaml.safe_load((root / "config" / "config.yaml").read_text())
+    presets = {"default": default}
+    for name in ("paper", "smoke"):
+        presets[name] = deep_merge(
+            default, yaml.safe_load((root / "config" / f"{name}.yaml").read_text())
+        )
+    if overlay:
+        presets = {name: deep_merge(cfg, overlay) for name, cfg in presets.items()}
+    return presets

@@ -11,8 +11,7 @@ import math
 import tempfile
 from pathlib import Path
 
-import yaml
-
+from cathode_dem import config as config_mod
 from cathode_dem import materials as mat
 
 #: The physical system, for comparison: unreduced moduli, density and gravity, and the
@@ -157,31 +156,19 @@ TABLE_ROWS = (
 )
 
 
-def _merge(base: dict, overlay: dict) -> dict:
-    """Recursive dict update, as Snakemake applies --configfile overlays."""
-    out = dict(base)
-    for key, value in overlay.items():
-        out[key] = _merge(out[key], value) if isinstance(value, dict) and key in out else value
-    return out
-
-
-def preset_configs(root: Path) -> dict[str, dict]:
+def group_configs(root: Path) -> dict[str, dict]:
     """Configs of the physical system (on the paper's geometry), paper, default and smoke."""
-    root = Path(root)
-    default = yaml.safe_load((root / "config/config.yaml").read_text())
-    paper = _merge(default, yaml.safe_load((root / "config/paper.yaml").read_text()))
-    smoke = _merge(default, yaml.safe_load((root / "config/smoke.yaml").read_text()))
-    physical = _merge(paper, {"reductions": PHYSICAL_REDUCTIONS})
-    return {"physical": physical, "paper": paper, "default": default, "smoke": smoke}
+    presets = config_mod.preset_configs(root)
+    physical = config_mod.deep_merge(presets["paper"], {"reductions": PHYSICAL_REDUCTIONS})
+    return {"physical": physical, **{k: presets[k] for k in ("paper", "default", "smoke")}}
 
 
 def group_table(root: Path) -> str:
     """Markdown table of the governing groups for the physical system and each preset."""
-    from cathode_dem import config as config_mod
     from cathode_dem import geometry as geo
     from cathode_dem import runplan  # imports this module
 
-    configs = preset_configs(root)
+    configs = group_configs(root)
     plans: dict[str, dict[str, dict]] = {}
     cost: dict[str, dict] = {}
     for name, cfg in configs.items():

@@ -35,7 +35,6 @@ exit), the cone ``0 <= z <= cone_height``, the barrel tube above it.
 
 from __future__ import annotations
 
-import copy
 import csv
 import math
 import os
@@ -50,10 +49,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from scipy.spatial import cKDTree
 
 from cathode_dem import materials as mat
+from cathode_dem.config import preset_configs
 from cathode_dem.deck import PAIR_STYLE, _num, _pair_matrix, _per_type
 from cathode_dem.geometry import load_lab_parameters, stl_text
 from cathode_dem.io import write_json, write_text
@@ -193,31 +192,6 @@ QUICK = Protocol(
     rdf_reference_points=20_000,
 )
 PROTOCOLS = {"full": FULL, "quick": QUICK}
-
-
-def deep_merge(base: dict, overlay: dict) -> dict:
-    """Recursive dict update, as Snakemake applies --configfile overlays (returns a copy)."""
-    out = copy.deepcopy(base)
-    for key, value in overlay.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = deep_merge(out[key], value)
-        else:
-            out[key] = copy.deepcopy(value)
-    return out
-
-
-def preset_configs(root: Path, overlay: dict | None = None) -> dict[str, dict]:
-    """``{"paper": config.yaml deep-merged with paper.yaml, "default": config.yaml}``.
-
-    ``overlay`` (optional) is deep-merged into both, last, so a proposed value (e.g. a
-    ``cohesion`` set) is checked at both reductions without editing config files.
-    """
-    root = Path(root)
-    default = yaml.safe_load((root / "config" / "config.yaml").read_text())
-    paper = deep_merge(default, yaml.safe_load((root / "config" / "paper.yaml").read_text()))
-    if overlay:
-        default, paper = deep_merge(default, overlay), deep_merge(paper, overlay)
-    return {"paper": paper, "default": default}
 
 
 def case_rpm(root: Path, config: dict, case: str = "C") -> float:
@@ -1313,7 +1287,9 @@ def run_check(
         "mode": protocol.mode,
         "cohesion": cohesion,
         "overlay": overlay or {},
-        "cohesion_energy_density": {p: configs[p]["cohesion"][cohesion] for p in configs},
+        "cohesion_energy_density": {
+            p: configs[p]["cohesion"][cohesion] for p in ("paper", "default")
+        },
         "protocol": asdict(protocol),
         "die_half_angle_deg": protocol.die.half_angle_deg,
         "piston_speed": speed,
