@@ -405,7 +405,7 @@ class CaseRun:
             last["index"] + 1,
             self.plan["max_segments"],
             (last["index"] + 1) * seg_time,
-            (last["index"] + 1) * seg_time * self.plan["rpm"] / 60.0,
+            revolutions(self.plan, last["step_end"]),
             last["step_end"],
             last["atoms"],
             last["fill_fraction"],
@@ -456,14 +456,18 @@ def totals(segments: list[dict]) -> dict:
     }
 
 
+def revolutions(plan: dict, steps: int) -> float:
+    """Screw revolutions in ``steps`` time steps."""
+    return float(steps * plan["dt"] * plan["rpm"] / 60.0)
+
+
 def revolutions_after_filled(segments: list[dict], plan: dict) -> float | None:
     """Screw revolutions simulated since the first segment that ended filled (None: never)."""
     threshold = plan["steady_state"]["min_fill_fraction"]
     first = next((s for s in segments if s["fill_fraction"] >= threshold), None)
     if first is None:
         return None
-    turns = (segments[-1]["step_end"] - first["step_end"]) * plan["dt"] * plan["rpm"] / 60.0
-    return float(turns)
+    return revolutions(plan, segments[-1]["step_end"] - first["step_end"])
 
 
 def volume_fraction_am(masses: dict, densities: dict) -> float | None:
@@ -573,7 +577,7 @@ def finalize(
         "filled_and_stationary": progress["stop_reason"] == "steady_state",
         "steady_state": progress["steady_state_metrics"],
         "fill_fraction_final": segs[-1]["fill_fraction"],
-        "screw_revolutions": segs[-1]["step_end"] * plan["dt"] * plan["rpm"] / 60.0,
+        "screw_revolutions": revolutions(plan, segs[-1]["step_end"]),
         "screw_revolutions_after_filled": revolutions_after_filled(segs, plan),
         "particles": counts,
         "feed_delivered_fraction": {
