@@ -11,6 +11,13 @@ stderr.
     python bench/invariance.py [--quick] [--out results/invariance/invariance.json]
         [--cohesion low] [--workdir results/invariance/work] [--tip-diameter 177e-6]
         [--overlay proposal.yaml ...]
+    python bench/invariance.py --divisor 1e5 --divisor 1e4 [--reference FILE]
+
+``--divisor D`` (repeatable) runs the stiffness sweep instead: the default's
+reduction with its stiffness divisor replaced by D (CED and gravity scaled alike, so
+only inertia changes), each against the paper run and plug of a finished full check
+(``--reference``, default results/invariance/invariance[_high].json), written to
+results/invariance/sweep_<cohesion>.json.
 
 ``--overlay FILE`` (repeatable, applied in order) deep-merges a YAML file into both
 presets' configs, after config.yaml and paper.yaml, so a proposed value (say a
@@ -22,6 +29,7 @@ file's stem (``invariance_high_overlay-ced.json``, ``work_high_overlay-ced/``).
 from __future__ import annotations
 
 import argparse
+import json
 import shlex
 import sys
 from pathlib import Path
@@ -83,7 +91,26 @@ def main(argv: list[str] | None = None) -> int:
         metavar="FILE",
         help="YAML deep-merged into both presets' configs (repeatable, in order)",
     )
+    parser.add_argument(
+        "--divisor",
+        type=float,
+        action="append",
+        default=[],
+        metavar="D",
+        help="stiffness sweep: the default's reduction at divisor D (repeatable)",
+    )
+    parser.add_argument(
+        "--reference",
+        type=Path,
+        default=None,
+        help="finished full check whose plug and paper run the sweep reuses",
+    )
     args = parser.parse_args(argv)
+    command = "python bench/invariance.py " + " ".join(
+        shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv)
+    )
+    if args.divisor:
+        return sweep(args, command.strip())
     mode = "quick" if args.quick else "full"
     overlay = load_overlays(args.overlay)
     # overlay results never take the plain names (invariance[_quick].json, work/)
@@ -98,9 +125,6 @@ def main(argv: list[str] | None = None) -> int:
         if args.workdir is not None
         else ROOT / "results" / "invariance" / (f"work{tag}")
     )
-    command = "python bench/invariance.py " + " ".join(
-        shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv)
-    )
     result = invariance.run_check(
         root=args.root,
         mode=mode,
@@ -112,6 +136,34 @@ def main(argv: list[str] | None = None) -> int:
         overlay=overlay,
     )
     print(invariance.markdown_table(result))
+    print(f"[invariance] written {out} ({result['wall_time_s']:.0f} s)", file=sys.stderr)
+    return 0
+
+
+def sweep(args: argparse.Namespace, command: str) -> int:
+    """The stiffness sweep against a finished full check (``--divisor``)."""
+    suffix = "" if args.cohesion == "low" else f"_{args.cohesion}"
+    reference_path = args.reference or ROOT / "results" / "invariance" / f"invariance{suffix}.json"
+    if not reference_path.is_file():
+        raise SystemExit(
+            f"--reference {reference_path}: not found; run `python bench/invariance.py"
+            f"{'' if args.cohesion == 'low' else ' --cohesion ' + args.cohesion}` first"
+        )
+    reference = json.loads(reference_path.read_text())
+    if reference.get("cohesion") != args.cohesion or "runs" not in reference:
+        raise SystemExit(
+            f"--reference {reference_path}: not a check at cohesion {args.cohesion} "
+            f"(found {reference.get('cohesion')}); pass --cohesion to match it"
+        )
+    out = args.out or ROOT / "results" / "invariance" / f"sweep_{args.cohesion}.json"
+    workdir = args.workdir or ROOT / "results" / "invariance" / f"work_sweep_{args.cohesion}"
+    try:
+        result = invariance.run_sweep(
+            args.root, args.divisor, reference, workdir, out=out, command=command
+        )
+    except ValueError as err:
+        raise SystemExit(f"--reference {reference_path}: {err}") from None
+    print(invariance.sweep_table(result))
     print(f"[invariance] written {out} ({result['wall_time_s']:.0f} s)", file=sys.stderr)
     return 0
 

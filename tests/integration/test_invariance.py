@@ -9,6 +9,7 @@ the paper preset is what the check measures, so it is not asserted here.
 from __future__ import annotations
 
 import importlib.util
+import json
 import math
 import shutil
 import subprocess
@@ -173,3 +174,54 @@ def test_comparison_is_computed_from_the_two_runs(quick) -> None:
     table = inv.markdown_table(result)
     assert table.count("\n|") >= 3 + len(comp["informational"]) - 2
     assert np.isfinite(result["wall_time_s"])
+
+
+def test_with_divisor_keeps_every_static_group_and_moves_inertia() -> None:
+    """The sweep's candidate: only inertia against the static forces changes."""
+    from cathode_dem import groups
+    from cathode_dem import materials as mat
+
+    default = inv.preset_configs(ROOT)["default"]
+
+    def bc_groups(config):
+        f = mat.formulation_from_components(
+            config["formulation"]["components"], config["formulation"]["am_components"]
+        )
+        sim = mat.simulated_materials(
+            config["materials"],
+            f,
+            config["cohesion"]["low"],
+            config["reductions"],
+            config["simulation"]["gravity"],
+        )
+        return groups.pair_groups(sim, "BC", "BC", tip_speed=4e-3, feed_speed=0.02, shear_rate=1e2)
+
+    base, swept = bc_groups(default), bc_groups(inv.with_divisor(default, 1e4))
+    for key in (
+        "cohesion_number_ced_over_estar",
+        "cohesive_overlap_over_radius",
+        "bond_number_pull_off_over_weight",
+        "gravity_overlap_rho_g_d_over_estar",
+    ):
+        assert swept[key] == pytest.approx(base[key], rel=1e-9), key
+    ratio = default["reductions"]["stiffness_divisor"] / 1e4
+    assert swept["inertial_stress_over_estar"] == pytest.approx(
+        base["inertial_stress_over_estar"] / ratio, rel=1e-9
+    )
+
+
+def test_sweep_reuses_the_reference_and_refuses_a_stale_one(quick, tmp_path) -> None:
+    """One divisor against the quick check: the paper run is reused, not re-run."""
+    result, _ = quick
+    sweep = inv.run_sweep(ROOT, [3e5], result, tmp_path / "sweep", progress=lambda _: None)
+    (point,) = sweep["points"]
+    run = point["run"]
+    assert run["settings"]["reductions"]["stiffness_divisor"] == 3e5
+    assert sweep["paper"]["workdir"] == result["runs"]["paper"]["workdir"]
+    assert point["comparison"]["computed_from"]["default"] == run["workdir"]
+    assert run["metrics"]["section_particles"] > 0
+    assert "| paper: E/1000" in inv.sweep_table(sweep)
+    stale = json.loads(json.dumps(result))
+    stale["runs"]["paper"]["settings"]["dt"] *= 2
+    with pytest.raises(ValueError, match="other paper settings"):
+        inv.run_sweep(ROOT, [3e5], stale, tmp_path / "stale", progress=lambda _: None)

@@ -36,6 +36,7 @@ exit), the cone ``0 <= z <= cone_height``, the barrel tube above it.
 from __future__ import annotations
 
 import csv
+import json
 import math
 import os
 import resource
@@ -52,7 +53,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from cathode_dem import materials as mat
-from cathode_dem.config import preset_configs
+from cathode_dem.config import deep_merge, preset_configs
 from cathode_dem.deck import PAIR_STYLE, _num, _pair_matrix, _per_type
 from cathode_dem.geometry import load_lab_parameters, stl_text
 from cathode_dem.io import write_json, write_text
@@ -1308,6 +1309,117 @@ def run_check(
     if out is not None:
         write_json(out, result)
     return result
+
+
+def with_divisor(config: dict, divisor: float) -> dict:
+    """``config`` with its stiffness divisor replaced by ``divisor``, every static group kept.
+
+    CED follows through ``reductions.cohesion_exponent``; gravity is scaled by the
+    ratio of the divisors, so the gravity overlap and the Bond numbers stay as in
+    ``config`` and only inertia against the static forces changes (by the ratio).
+    """
+    reductions = config["reductions"]
+    factor = reductions.get("gravity_factor", 1.0) * reductions["stiffness_divisor"] / divisor
+    return deep_merge(
+        config, {"reductions": {"stiffness_divisor": divisor, "gravity_factor": factor}}
+    )
+
+
+def run_sweep(
+    root: Path,
+    divisors: list[float],
+    reference: dict,
+    workdir: Path,
+    out: Path | None = None,
+    progress: Progress = _stderr,
+    command: str = "",
+    timeout: float | None = None,
+) -> dict:
+    """The default's reduction at other stiffness divisors against a finished check's paper run.
+
+    ``reference`` is a full check's result (``run_check``): its plug and its paper run
+    are reused, so each divisor costs one candidate run. The reference must have been
+    computed with today's paper settings, else the comparison would be with another
+    material.
+    """
+    cohesion = reference["cohesion"]
+    configs = preset_configs(Path(root), reference.get("overlay") or None)
+    paper_now = json.loads(json.dumps(run_settings(configs["paper"], cohesion, "paper")))
+    if paper_now != reference["runs"]["paper"]["settings"]:
+        raise ValueError(
+            "the reference check was computed with other paper settings than config's today; "
+            "re-run `python bench/invariance.py` (with the same --cohesion) first"
+        )
+    proto = reference["protocol"]
+    protocol = replace(PROTOCOLS[reference["mode"]], packing_fraction=proto["packing_fraction"])
+    if json.loads(json.dumps(asdict(protocol))) != proto:
+        raise ValueError("the reference check was run with another protocol than today's")
+    speed = reference["piston_speed"]["value"]
+    started = time.monotonic()
+    points = []
+    for divisor in divisors:
+        settings = run_settings(with_divisor(configs["default"], divisor), cohesion, "default")
+        run = run_one(
+            settings,
+            protocol,
+            reference["plug"],
+            speed,
+            Path(workdir) / f"{divisor:g}",
+            progress,
+            timeout,
+        )
+        runs = {"paper": reference["runs"]["paper"], "default": run}
+        points.append({"stiffness_divisor": divisor, "run": run, "comparison": compare(runs)})
+    result = {
+        "check": "the default's reduction at other stiffness divisors against the paper preset's",
+        "date": time.strftime("%Y-%m-%d %H:%M %Z"),
+        "command": command,
+        "cohesion": cohesion,
+        "reference": {k: reference[k] for k in ("date", "command", "mode", "protocol")},
+        "paper": reference["runs"]["paper"],
+        "points": points,
+        "wall_time_s": time.monotonic() - started,
+    }
+    if out is not None:
+        write_json(out, result)
+    return result
+
+
+def sweep_table(result: dict) -> str:
+    """The sweep as Markdown: one row per divisor, the paper run last."""
+    head = (
+        f"Stiffness sweep, cohesion `{result['cohesion']}`, {result['date']}: "
+        f"`{result['command']}` (reference: `{result['reference']['command']}`, "
+        f"{result['reference']['date']}). Every static group is kept; inertia against the "
+        "static forces grows as the divisor.\n\n"
+        "| reduction | dt (s) | steps | porosity | BC-BC coordination | "
+        "AM-AM RDF peak | filament solid fraction | within 10 % | wall time (s) |\n"
+        "|---|---|---|---|---|---|---|---|---|\n"
+    )
+    rows = []
+    for point in result["points"]:
+        run, dec = point["run"], point["comparison"]["deciding"]
+        cells = [
+            f"{_fmt(dec[k]['default'])} ({_pct(dec[k]['relative_difference'])})"
+            for k in DECIDING_METRICS
+        ]
+        rows.append(
+            f"| {_reduction_label(run)} | {run['dt']:.3g} | {run['steps']} | "
+            + " | ".join(cells)
+            + f" | {_fmt(run['metrics']['solid_fraction']['filament_section'])} | "
+            f"{'yes' if point['comparison']['agree'] else '**no**'} | "
+            f"{run['wall_time_s']:.0f} |"
+        )
+    paper = result["paper"]
+    m = paper["metrics"]
+    rows.append(
+        f"| paper: {_reduction_label(paper)} | "
+        f"{paper['dt']:.3g} | {paper['steps']} | "
+        + " | ".join(_fmt(m[k]) for k in DECIDING_METRICS)
+        + f" | {_fmt(m['solid_fraction']['filament_section'])} | reference | "
+        f"{paper['wall_time_s']:.0f} |"
+    )
+    return head + "\n".join(rows) + "\n"
 
 
 # -- report ----------------------------------------------------------------------------
