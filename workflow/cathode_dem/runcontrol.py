@@ -8,6 +8,15 @@ resumes from the last complete segment. The work folder lives beside, not
 inside, the rule's declared outputs, because Snakemake deletes those before
 re-running a job. Restart files of a different deck or mesh set are never
 reused (a fingerprint in ``progress.json`` guards this).
+
+LIGGGHTS writes a segment's restart and dump under temporary names; they are
+renamed only after LIGGGHTS has exited and the restart has been checked
+complete, and its size and SHA-256 go into the segment's record. Before a
+restart is read it is checked against that record: a damaged one is set aside
+(``restart/set-aside/``) and the run resumes from the segment before. The
+launcher runs in a session of its own (``supervise``): when the driver stops
+(a signal, or its snakemake is gone) it ends every process of the run before
+it lets go of the work folder's lock.
 """
 
 from __future__ import annotations
@@ -20,16 +29,18 @@ import math
 import os
 import shutil
 import signal
+import struct
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 from importlib.metadata import version
 from pathlib import Path
 
 import numpy as np
 
-from cathode_dem import mixing
+from cathode_dem import mixing, supervise
 from cathode_dem import snapshots as snap_io
 from cathode_dem.deck import THERMO_COLUMNS
 from cathode_dem.io import read_json, write_json
@@ -38,10 +49,18 @@ from cathode_dem.structure import contact_pairs
 
 log = logging.getLogger(__name__)
 DECK_NAME = "in.liggghts"
+SET_ASIDE = "restart/set-aside"
 
 
 class SimulationError(RuntimeError):
     """A LIGGGHTS run failed; the message carries its error text and the log path."""
+
+
+class RunStopped(BaseException):
+    """The run was told to stop (a signal, or its workflow is gone); the message says why.
+
+    A BaseException, so that no ``except Exception`` on the way out swallows it.
+    """
 
 
 @dataclass
@@ -173,6 +192,147 @@ def fingerprint(deck_text: str, mesh_dir: Path) -> str:
     return h.hexdigest()
 
 
+# Header fields of a LIGGGHTS (LAMMPS 2013) restart file: flag -> value type, from
+# write_restart.cpp. Characters are (int length, bytes); all others are ints, except
+# the box, special-bond factors and tilts (doubles).
+_RESTART_TEXT_FLAGS = {0, 4, 22}  # VERSION, UNITS, ATOM_STYLE
+_RESTART_BIGINT_FLAGS = {5, 23, 25, 28, 31, 34}  # NTIMESTEP, NATOMS, NBONDS, ...
+_RESTART_DOUBLE_FLAGS = range(37, 52)
+_RESTART_NATOMS, _RESTART_NPROCS, _RESTART_BIGINT_SIZE = 23, 7, 3
+
+
+def file_digest(path: Path) -> tuple[int, str]:
+    """(size in bytes, SHA-256 hex digest) of a file, read in 1 MiB blocks."""
+    h = hashlib.sha256()
+    size = 0
+    with open(path, "rb") as fh:
+        while block := fh.read(1 << 20):
+            h.update(block)
+            size += len(block)
+    return size, h.hexdigest()
+
+
+def _restart_header(data: bytes) -> tuple[dict[int, object], int]:
+    """Header fields of a restart file and the offset just past them."""
+    fields: dict[int, object] = {}
+    pos, bigint = 0, 8
+    while True:
+        (flag,) = struct.unpack_from("<i", data, pos)
+        pos += 4
+        if flag == -1:
+            return fields, pos
+        if flag in _RESTART_TEXT_FLAGS:
+            (n,) = struct.unpack_from("<i", data, pos)
+            value: object = data[pos + 4 : pos + 4 + n].rstrip(b"\0").decode(errors="replace")
+            pos += 4 + n
+            if flag == 22 and value == "hybrid":  # sub-styles follow: count, then strings
+                (k,) = struct.unpack_from("<i", data, pos)
+                pos += 4
+                for _ in range(k):
+                    pos += 4 + struct.unpack_from("<i", data, pos)[0]
+        elif flag in _RESTART_BIGINT_FLAGS:
+            value = int.from_bytes(data[pos : pos + bigint], "little", signed=True)
+            pos += bigint
+        elif flag in _RESTART_DOUBLE_FLAGS:
+            (value,) = struct.unpack_from("<d", data, pos)
+            pos += 8
+        elif 0 < flag < 37:
+            (value,) = struct.unpack_from("<i", data, pos)
+            pos += 4
+            if flag == _RESTART_BIGINT_SIZE:
+                bigint = int(value)
+        else:
+            raise ValueError(f"unknown header field {flag} at byte {pos - 4}")
+        fields[flag] = value
+
+
+def _atoms_in_chunk(data: bytes, start: int, n: int) -> int | None:
+    """Atoms in a chunk of ``n`` doubles at ``start`` (None: the records do not tile it).
+
+    Every atom's record begins with its own length in doubles.
+    """
+    values = np.frombuffer(data, dtype="<f8", count=n, offset=start)
+    i = atoms = 0
+    while i < n:
+        m = values[i]
+        if not (1 <= m <= n - i) or m != int(m):
+            return None
+        i += int(m)
+        atoms += 1
+    return atoms
+
+
+def _chunk_candidates(data: bytes, end: int, lo: int) -> Iterator[int]:
+    """Offsets p >= lo, nearest to ``end`` first, whose int n starts n doubles ending at ``end``."""
+    last = end - 4  # where the int of an empty chunk would be
+    if last < lo:
+        return
+    ints = np.frombuffer(data, dtype="<i4", offset=last % 4, count=(end - last % 4) // 4)
+    backwards = ints[(last - last % 4) // 4 :: -2][: (last - lo) // 8 + 1]  # p = last - 8 n
+    block = 1 << 20  # bounded memory for restart files of any size
+    for first in range(0, len(backwards), block):
+        values = backwards[first : first + block]
+        hits = np.flatnonzero(values == np.arange(first, first + len(values))) + first
+        yield from (int(last - 8 * n) for n in hits)
+
+
+def _chunks_hold(data: bytes, end: int, lo: int, chunks: int, atoms: int) -> bool:
+    """Can ``chunks`` per-process chunks end exactly at ``end`` and hold ``atoms`` atoms?"""
+    if chunks == 0:
+        return atoms == 0
+    for p in _chunk_candidates(data, end, lo):
+        found = _atoms_in_chunk(data, p + 4, (end - p - 4) // 8)
+        if (
+            found is not None
+            and found <= atoms
+            and _chunks_hold(data, p, lo, chunks - 1, atoms - found)
+        ):
+            return True
+    return False
+
+
+def restart_defect(path: Path) -> str | None:
+    """Why a LIGGGHTS restart file is not complete, or None if it is.
+
+    A restart ends with one chunk per MPI rank (an int n, then n doubles of atom
+    records, each beginning with its own length); their atoms must add up to
+    the header's atom count. A file cut short anywhere fails this check.
+    """
+    try:
+        data = Path(path).read_bytes()
+    except FileNotFoundError:
+        return "missing"
+    if not data:
+        return "empty"
+    try:
+        fields, end_of_header = _restart_header(data)
+        natoms, nprocs = fields[_RESTART_NATOMS], fields[_RESTART_NPROCS]
+    except (struct.error, ValueError, KeyError) as err:
+        return f"its header is unreadable ({err})"
+    if not _chunks_hold(data, len(data), end_of_header, int(nprocs), int(natoms)):
+        return f"incomplete: its atom data do not hold the {natoms} atoms of its header"
+    return None
+
+
+def recorded_restart_defect(workdir: Path, record: dict) -> str | None:
+    """Why a segment's restart file differs from what was recorded when it was written.
+
+    Records written before sizes and checksums were kept are checked for
+    completeness instead.
+    """
+    path = Path(workdir) / record["restart"]
+    if not path.exists():
+        return "missing"
+    if "restart_sha256" not in record:
+        return restart_defect(path)
+    size, digest = file_digest(path)
+    if size != record["restart_bytes"]:
+        return f"{size} bytes, {record['restart_bytes']} when it was written"
+    if digest != record["restart_sha256"]:
+        return "changed since it was written (SHA-256 differs)"
+    return None
+
+
 class CaseRun:
     """Drives the segments of one case in its work folder."""
 
@@ -185,8 +345,9 @@ class CaseRun:
         self.workdir = Path(workdir)
         self.launcher = launcher
         self.progress_path = self.workdir / "progress.json"
-        self._child: subprocess.Popen | None = None
-        self._parent = os.getppid()
+        # our parent is the snakemake job that started us: if it goes, we stop
+        self._orphaned = supervise.parent_watch()
+        self._lock_handle = None
 
     # -- set-up and resume -------------------------------------------------
     def prepare(self) -> dict:
@@ -200,25 +361,76 @@ class CaseRun:
                 shutil.copyfile(src, dst)
         for sub in ("restart", "dumps", "logs"):
             (self.workdir / sub).mkdir(exist_ok=True)
+            for part in (self.workdir / sub).glob(".*.part"):  # of a segment that never ended
+                part.unlink()
         (self.workdir / DECK_NAME).write_text(self.deck_text)
         fp = fingerprint(self.deck_text, mesh_dir)
         if self.progress_path.exists():
             progress = read_json(self.progress_path)
-            last = progress["segments"][-1] if progress["segments"] else None
-            if progress.get("fingerprint") == fp and (
-                last is None or (self.workdir / last["restart"]).exists()
-            ):
-                log.info(
-                    "resuming after segment %d of a previous run", len(progress["segments"]) - 1
-                )
+            if progress.get("fingerprint") == fp:
+                self.drop_damaged_restarts(progress)
+                if progress["segments"]:
+                    log.info(
+                        "resuming after segment %d of a previous run",
+                        len(progress["segments"]) - 1,
+                    )
                 return progress
             log.info("deck or meshes changed since the previous run: starting over")
         for sub in ("restart", "dumps", "logs"):
             for f in (self.workdir / sub).iterdir():
-                f.unlink()
+                if f.is_file():
+                    f.unlink()
         progress = {"fingerprint": fp, "segments": []}
         write_json(self.progress_path, progress)
         return progress
+
+    def drop_damaged_restarts(self, progress: dict) -> None:
+        """Forget the newest segments whose restart file is missing or damaged.
+
+        Called before a restart is read. A damaged file is moved to
+        ``restart/set-aside/`` (kept for inspection, never read again); the run
+        resumes from the newest segment whose restart is intact, or from the
+        start if none is. Rewrites progress.json if it drops anything.
+        """
+        segments = progress["segments"]
+        dropped: list[int] = []
+        while segments:
+            record = segments[-1]
+            defect = recorded_restart_defect(self.workdir, record)
+            if defect is None:
+                break
+            path = self.workdir / record["restart"]
+            if path.exists():
+                aside = self.workdir / SET_ASIDE
+                aside.mkdir(exist_ok=True)
+                target = aside / f"{path.name}.{time.strftime('%Y%m%dT%H%M%S')}"
+                os.replace(path, target)
+                log.warning(
+                    "restart file %s of segment %d is %s: set aside as %s",
+                    path,
+                    record["index"],
+                    defect,
+                    target,
+                )
+            elif not dropped:  # older ones are missing by design (only two are kept)
+                log.warning("restart file %s of segment %d is missing", path, record["index"])
+            dropped.append(record["index"])
+            segments.pop()
+        if not dropped:
+            return
+        if segments:
+            log.warning(
+                "resuming from segment %d, the newest with an intact restart file "
+                "(segment(s) %s run again)",
+                segments[-1]["index"],
+                ", ".join(map(str, sorted(dropped))),
+            )
+        else:
+            log.warning(
+                "no intact restart file left: case %s starts again from the beginning",
+                self.plan["case"],
+            )
+        write_json(self.progress_path, progress)
 
     # -- one segment -------------------------------------------------------
     def run_segment(self, index: int, progress: dict) -> SegmentResult:
@@ -233,6 +445,8 @@ class CaseRun:
         upto = (index + 1) * plan["segment_steps"]
         restart_out = f"restart/segment_{index:05d}.restart"
         dump_out = f"dumps/segment_{index:05d}.dump"
+        # LIGGGHTS writes under these names; renamed once complete and checked
+        restart_part, dump_part = (_part_name(name) for name in (restart_out, dump_out))
         log_file = f"logs/segment_{index:05d}.log"
         screen_file = self.workdir / f"logs/segment_{index:05d}.screen"
         restart_in = progress["segments"][-1]["restart"] if index > 0 else "none"
@@ -240,27 +454,38 @@ class CaseRun:
             "resume": int(index > 0),
             "restart_in": restart_in,
             "upto": upto,
-            "restart_out": restart_out,
-            "snapshot_out": dump_out,
+            "restart_out": restart_part,
+            "snapshot_out": dump_part,
             "feed_am": feed_am,
             "feed_bc": feed_bc,
         }
         cmd = [*self.launcher, "liggghts", "-in", DECK_NAME, "-log", log_file, "-echo", "none"]
         for key, value in variables.items():
             cmd += ["-var", key, str(value)]
-        for stale in (restart_out, dump_out):
+        for stale in (restart_out, dump_out, restart_part, dump_part):
             (self.workdir / stale).unlink(missing_ok=True)
+        reason = self._orphaned()
+        if reason:
+            raise RunStopped(reason)
         start = time.monotonic()
         with open(screen_file, "w") as screen:
-            self._child = subprocess.Popen(
-                cmd, cwd=self.workdir, stdout=screen, stderr=subprocess.STDOUT
-            )
-            code = self._wait_for_child()
+            launched = None
+            try:
+                with supervise.signals_deferred():  # a signal now lands inside this try
+                    launched = supervise.Launched(cmd, self.workdir, screen)
+                self._note_session(launched.sid)
+                outcome = launched.wait(stop=self._orphaned)
+            finally:  # whatever ends the wait (a signal too), no process of the run survives it
+                if launched is not None:
+                    launched.end()
+        if isinstance(outcome, str):
+            raise RunStopped(outcome)
+        code = outcome
         wall = time.monotonic() - start
         log_text = _read(self.workdir / log_file)
         screen_text = _read(screen_file)
         rows = parse_thermo(log_text)
-        done = (self.workdir / dump_out).exists() and (self.workdir / restart_out).exists()
+        done = (self.workdir / dump_part).exists() and (self.workdir / restart_part).exists()
         if code != 0 or not done or len(rows) < 2:
             errors = liggghts_errors(log_text, screen_text) or [
                 "LIGGGHTS printed no ERROR line"
@@ -271,9 +496,15 @@ class CaseRun:
                 + "\n  ".join(errors[:5])
                 + f"\n  log: {self.workdir / log_file}\n  screen output: {screen_file}"
             )
+        defect = restart_defect(self.workdir / restart_part)
+        if defect is not None:
+            raise SimulationError(
+                f"segment {index} of case {plan['case']}: the restart file LIGGGHTS wrote is "
+                f"{defect} (is the disk full?); log: {self.workdir / log_file}"
+            )
         first, last = rows[0], rows[-1]
         fill = mixing.fill_fraction(
-            snap_io.read_dump(self.workdir / dump_out), plan["fill_region"], plan["free_volume"]
+            snap_io.read_dump(self.workdir / dump_part), plan["fill_region"], plan["free_volume"]
         )
 
         def delta(key):
@@ -298,7 +529,15 @@ class CaseRun:
             timestep_check=_timestep_check(rows[1:]),
             fill_fraction=fill,
         )
-        record = result.as_dict() | {"restart": restart_out, "dump": dump_out, "log": log_file}
+        size, digest = _publish(self.workdir, restart_part, restart_out)
+        _publish(self.workdir, dump_part, dump_out)
+        record = result.as_dict() | {
+            "restart": restart_out,
+            "restart_bytes": size,
+            "restart_sha256": digest,
+            "dump": dump_out,
+            "log": log_file,
+        }
         progress["segments"].append(record)
         write_json(self.progress_path, progress)
         # keep the two newest restart files: the one to resume from and its predecessor
@@ -307,54 +546,95 @@ class CaseRun:
         return result
 
     # -- the whole case ----------------------------------------------------
-    def _wait_for_child(self) -> int:
-        """Wait for LIGGGHTS; if snakemake died (we were orphaned), stop it and exit."""
-        while True:
-            try:
-                code = self._child.wait(timeout=1.0)
-                self._child = None
-                return code
-            except subprocess.TimeoutExpired:
-                if os.getppid() != self._parent:
-                    self._child.kill()
-                    self._child.wait()
-                    raise SystemExit(
-                        "the workflow that started this run is gone; stopping"
-                    ) from None
+    def _on_signal(self, signum, frame):  # noqa: ARG002
+        # raised wherever the driver is; run_segment's clean-up ends LIGGGHTS on the way out
+        raise RunStopped(f"received {signal.Signals(signum).name}")
 
     def _lock(self):
-        """Hold an exclusive lock on the work folder: one driver per case at a time."""
+        """Hold an exclusive lock on the work folder: one driver per case at a time.
+
+        The lock file names the holder's LIGGGHTS session; a holder that died
+        without ending it (SIGKILL to the driver itself) left processes that
+        may still write here, so the next holder ends them first.
+        """
         self.workdir.mkdir(parents=True, exist_ok=True)
-        handle = open(self.workdir / ".lock", "w")  # noqa: SIM115 (held for the run)
+        handle = open(self.workdir / ".lock", "a+")  # noqa: SIM115 (held for the run)
         deadline = time.monotonic() + 30.0
         while True:
             try:
                 fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                return handle
+                break
             except BlockingIOError:
                 if time.monotonic() > deadline:
+                    handle.close()
                     raise SimulationError(
                         f"{self.workdir} is in use by another run of case {self.plan['case']}"
                     ) from None
                 time.sleep(0.5)
+        handle.seek(0)
+        self._end_leftovers(handle.read())
+        handle.seek(0)
+        handle.truncate()
+        handle.write(json.dumps({"driver": os.getpid()}) + "\n")
+        handle.flush()
+        return handle
+
+    def _end_leftovers(self, holder: str) -> None:
+        """End processes still running in this work folder from a driver that died."""
+        try:
+            sessions = json.loads(holder).get("sessions", []) if holder.strip() else []
+        except json.JSONDecodeError:
+            sessions = []
+        here = self.workdir.resolve()
+        for sid in sessions:
+            ours = [p for p in supervise.session_members(sid) if supervise.cwd_of(p) == here]
+            if ours:
+                log.warning(
+                    "processes %s of an earlier run still work in %s: ending them", ours, here
+                )
+                supervise.end_session(sid, keep=lambda p: supervise.cwd_of(p) == here)
+
+    def _note_session(self, sid: int) -> None:
+        """Record the running LIGGGHTS session in the lock file (see ``_lock``)."""
+        handle = self._lock_handle
+        if handle is None:  # a segment run on its own, outside ``run``
+            return
+        handle.seek(0)
+        handle.truncate()
+        handle.write(json.dumps({"driver": os.getpid(), "sessions": [sid]}) + "\n")
+        handle.flush()
 
     def run(self) -> dict:
-        """Run segments until filled and steady, or the revolution limit; return the progress."""
-        self._lock_handle = self._lock()
-        progress = self.prepare()
+        """Run segments until filled and steady, or the revolution limit; return the progress.
+
+        SIGTERM, SIGINT (Ctrl-C) and SIGHUP, or the loss of the snakemake job that
+        started it, end the running LIGGGHTS (every process of it) and then this
+        run, with exit code 1; the lock is released only after that.
+        """
+        previous = {s: signal.signal(s, self._on_signal) for s in supervise.STOP_SIGNALS}
         plan = self.plan
-        previous = signal.signal(signal.SIGTERM, self._terminate)
-        # a resumed run may already be stationary (killed between its last segment and the end)
-        stationary, metrics = self._steady(progress)
         try:
+            self._lock_handle = self._lock()
+            progress = self.prepare()
+            # a resumed run may already be stationary (killed between its last segment and the end)
+            stationary, metrics = self._steady(progress)
             while not stationary and len(progress["segments"]) < plan["max_segments"]:
+                self.drop_damaged_restarts(progress)
                 index = len(progress["segments"])
                 self.run_segment(index, progress)
                 self._check_losses(progress)
                 stationary, metrics = self._steady(progress)
                 self._report(progress, metrics)
+        except RunStopped as stop:
+            self.release()  # safe: run_segment ended every process of the run on its way out
+            log.warning("%s: stopped case %s; re-run the workflow to resume", stop, plan["case"])
+            raise SystemExit(1) from None
+        except BaseException:
+            self.release()
+            raise
         finally:
-            signal.signal(signal.SIGTERM, previous)
+            for s, handler in previous.items():
+                signal.signal(s, handler)
         progress["stop_reason"] = "steady_state" if stationary else "max_revolutions"
         progress["steady_state_metrics"] = metrics
         if not stationary:
@@ -369,6 +649,12 @@ class CaseRun:
                 plan["steady_state"]["min_fill_fraction"],
             )
         return progress
+
+    def release(self) -> None:
+        """Unlock the work folder (``run`` keeps it locked for ``finalize``, which calls this)."""
+        if self._lock_handle is not None:
+            self._lock_handle.close()
+            self._lock_handle = None
 
     def _steady(self, progress: dict) -> tuple[bool, dict]:
         return steady_state(
@@ -414,15 +700,24 @@ class CaseRun:
             left,
         )
 
-    def _terminate(self, signum, frame):  # noqa: ARG002
-        if self._child is not None and self._child.poll() is None:
-            self._child.terminate()
-            try:  # leave only once LIGGGHTS (and its MPI launcher) is gone
-                self._child.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                self._child.kill()
-                self._child.wait()
-        raise SystemExit(f"terminated by signal {signum}; resume by re-running the workflow")
+
+def _part_name(name: str) -> str:
+    """The temporary name LIGGGHTS writes ``name`` under (hidden, beside it)."""
+    path = Path(name)
+    return str(path.with_name(f".{path.name}.part"))
+
+
+def _publish(workdir: Path, part: str, final: str) -> tuple[int, str]:
+    """Flush a finished segment file to disk and rename it onto its final name.
+
+    Returns its size and SHA-256, for the segment's record.
+    """
+    src = workdir / part
+    with open(src, "rb") as fh:
+        os.fsync(fh.fileno())
+    size, digest = file_digest(src)
+    os.replace(src, workdir / final)
+    return size, digest
 
 
 def _timestep_check(rows: list[dict]) -> dict:
@@ -626,4 +921,5 @@ def finalize(
         "units": {"time": "s", "mass": "kg", "flow": "kg/s", "length": "m"},
     }
     write_json(run_json, record)
+    run.release()
     return record
