@@ -10,7 +10,7 @@ import struct
 
 import numpy as np
 import pytest
-from cathode_dem import runcontrol
+from cathode_dem import restarts, runcontrol
 from cathode_dem.io import read_json, write_json
 
 
@@ -53,7 +53,7 @@ def _restart_bytes(atoms_per_rank=(3, 2), header_atoms=None) -> bytes:
 def test_a_complete_restart_passes(tmp_path, ranks):
     path = tmp_path / "r.restart"
     path.write_bytes(_restart_bytes(ranks))
-    assert runcontrol.restart_defect(path) is None
+    assert restarts.restart_defect(path) is None
 
 
 def test_a_restart_cut_anywhere_fails(tmp_path):
@@ -61,14 +61,14 @@ def test_a_restart_cut_anywhere_fails(tmp_path):
     path = tmp_path / "r.restart"
     for cut in range(len(data)):
         path.write_bytes(data[:cut])
-        assert runcontrol.restart_defect(path) is not None, f"cut at byte {cut} passed"
+        assert restarts.restart_defect(path) is not None, f"cut at byte {cut} passed"
 
 
 def test_a_restart_missing_atoms_of_its_header_fails(tmp_path):
     path = tmp_path / "r.restart"
     path.write_bytes(_restart_bytes((3, 2), header_atoms=6))
-    assert "6 atoms" in runcontrol.restart_defect(path)
-    assert runcontrol.restart_defect(tmp_path / "none") == "missing"
+    assert "6 atoms" in restarts.restart_defect(path)
+    assert restarts.restart_defect(tmp_path / "none") == "missing"
 
 
 # -- resuming: the newest intact restart is used, damaged ones are set aside --------
@@ -87,7 +87,7 @@ def case(tmp_path):
     for index in range(3):
         name = f"restart/segment_{index:05d}.restart"
         (run.workdir / name).write_bytes(_restart_bytes((3 + index,)))
-        size, digest = runcontrol.file_digest(run.workdir / name)
+        size, digest = restarts.file_digest(run.workdir / name)
         progress["segments"].append(
             {"index": index, "restart": name, "restart_bytes": size, "restart_sha256": digest}
         )
