@@ -153,6 +153,7 @@ def test_case_matrix_mistake_is_named(name, tmp_path, default_config):
     (tmp_path / "config" / "cases.tsv").write_text(HEADER + row + "\n")
     cfg = copy.deepcopy(default_config)
     cfg["figures"] = {k: ([] if isinstance(v, list) else v) for k, v in cfg["figures"].items()}
+    cfg["geometry"]["lab_parameters"] = str(ROOT / "resources" / "extruder_lab.yaml")
     with pytest.raises(ConfigError) as info:
         validate(cfg, root=tmp_path)
     for text in expected:
@@ -163,6 +164,7 @@ def test_duplicate_case_names(tmp_path, default_config):
     (tmp_path / "config").mkdir()
     rows = "C\tpremix\tlow\t500\tx\nC\tpremix\tlow\t50\ty\n"
     (tmp_path / "config" / "cases.tsv").write_text(HEADER + rows)
+    default_config["geometry"]["lab_parameters"] = str(ROOT / "resources" / "extruder_lab.yaml")
     with pytest.raises(ConfigError, match="duplicate case name 'C'"):
         validate(default_config, root=tmp_path)
 
@@ -197,3 +199,123 @@ def test_snakemake_reports_config_error_without_traceback(tmp_path):
     output = proc.stdout + proc.stderr
     assert "simulation.rayleigh_fraction = 2.0: must be <= 1" in output
     assert "Traceback" not in output
+
+
+# -- values that pass the schema but cannot finish or name the wrong key -------------
+
+DERIVED_MISTAKES = {
+    "segment longer than the run": (
+        _set("simulation.segment_revolutions", 5.0),
+        ["simulation.segment_revolutions = 5.0", "simulation.max_revolutions"],
+    ),
+    "steady-state window longer than the run": (
+        _set("steady_state.window_segments", 50),
+        ["steady_state.window_segments = 50", "simulation.max_revolutions", "never"],
+    ),
+}
+
+
+@pytest.mark.parametrize("name", sorted(DERIVED_MISTAKES))
+def test_derived_mistake_is_named(name, default_config):
+    mutate, expected = DERIVED_MISTAKES[name]
+    mutate(default_config)
+    with pytest.raises(ConfigError) as info:
+        validate(default_config)
+    message = str(info.value)
+    assert "\n" not in message
+    for text in expected:
+        assert text in message, message
+
+
+def test_derived_check_names_the_key_the_user_changed(default_config):
+    """Both diameters at 1 m: the error leads with a diameter, not the section margin."""
+    default_config["materials"]["AM"]["diameter"] = 1.0
+    default_config["materials"]["BC"]["diameter"] = 1.0
+    with pytest.raises(ConfigError) as info:
+        validate(default_config)
+    message = str(info.value)
+    assert message.startswith("materials.AM.diameter = 1.0"), message
+
+
+def test_derived_check_leads_with_the_changed_margin(default_config):
+    default_config["section"]["end_margin_diameters"] = 20.0
+    with pytest.raises(ConfigError) as info:
+        validate(default_config)
+    assert str(info.value).startswith("section.end_margin_diameters = 20.0"), str(info.value)
+
+
+LAB = (ROOT / "resources" / "extruder_lab.yaml").read_text()
+
+LAB_MISTAKES = {
+    "negative length": (
+        LAB.replace("pitch_tip: 0.008", "pitch_tip: -0.008"),
+        ["pitch_tip", "-0.008"],
+    ),
+    "exponent as text": (
+        LAB.replace("pitch_tip: 0.008", "pitch_tip: 8e-3"),  # YAML reads it as text
+        ["pitch_tip", "1.0e+5"],
+    ),
+    "unknown key": (LAB + "srew_length: 0.1\n", ["unknown", "'srew_length'"]),
+    "missing key": (LAB.replace("die_length: 0.006\n", ""), ["missing", "'die_length'"]),
+    "flights leave no channel": (
+        LAB.replace("flight_width_tip: 0.0008", "flight_width_tip: 0.007"),
+        ["flight_width_tip", "no channel"],
+    ),
+    "not YAML": (LAB + "pitch_feed: [0.016\n", ["YAML"]),
+    "not a mapping": ("- 0.11\n- 0.014\n", ["mapping"]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(LAB_MISTAKES))
+def test_lab_geometry_file_is_checked_with_the_config(name, tmp_path, default_config):
+    text, expected = LAB_MISTAKES[name]
+    lab = tmp_path / "lab.yaml"
+    lab.write_text(text)
+    default_config["geometry"]["lab_parameters"] = str(lab)
+    with pytest.raises(ConfigError) as info:
+        validate(default_config)
+    message = str(info.value)
+    assert "\n" not in message
+    assert message.startswith(f"geometry.lab_parameters = {str(lab)!r}"), message
+    for part in expected:
+        assert part in message, message
+
+
+def test_missing_lab_geometry_file_is_named(default_config):
+    default_config["geometry"]["lab_parameters"] = "resources/no_such_lab.yaml"
+    with pytest.raises(ConfigError, match="geometry.lab_parameters = 'resources/no_such_lab.yaml'"):
+        validate(default_config)
+
+
+def test_bad_lab_file_stops_snakemake_before_any_job(tmp_path):
+    """One line, no traceback, exit 1, and no results/ folder: the geometry job never starts."""
+    lab = tmp_path / "lab.yaml"
+    lab.write_text(LAB.replace("flank_angle_deg: 15.0", "flank_angle_deg: 50.0"))
+    study = f"test_badlab_{tmp_path.name}"
+    overlay = tmp_path / "bad.yaml"
+    overlay.write_text(
+        f"study:\n  name: {study}\n  preset: custom\n  seed: 1\n"
+        f"geometry:\n  lab_parameters: {lab}\n"
+    )
+    snakemake = shutil.which("snakemake", path=str(ROOT / ".venv" / "bin")) or "snakemake"
+    results = ROOT / "results" / study
+    try:
+        proc = subprocess.run(
+            [snakemake, "--cores", "1", "--configfile", str(overlay)],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            timeout=300,
+            check=False,
+        )
+        output = proc.stdout + proc.stderr
+        assert proc.returncode == 1, output
+        assert "Traceback" not in output, output
+        errors = [line for line in output.splitlines() if "error" in line.lower()]
+        assert errors == [
+            f"Configuration error: geometry.lab_parameters = {str(lab)!r}: "
+            "lab parameter flank_angle_deg = 50.0: must be in [0, 45)"
+        ], output
+        assert not results.exists()
+    finally:
+        shutil.rmtree(results, ignore_errors=True)

@@ -4,15 +4,22 @@ Every mistake is reported as one line naming the key, the bad value and what
 is allowed (``ConfigError``); the Snakefile turns it into a clean exit with no
 traceback. The JSON Schema (``config/schema/config.schema.yaml``) checks types,
 ranges and unknown keys; ``check_semantics`` checks what a schema cannot
-(fractions summing to 1, cross-references between sections).
+(fractions summing to 1, cross-references between sections, values derived from
+several keys, which name the keys the user changed: ``derived_error``);
+``check_lab_parameters`` the lab geometry file; ``read_cases`` the case table,
+read exactly so that ``cases_tsv`` writes it back unchanged. What each case
+will cost is checked from its run plan afterwards (``budget.check``).
 """
 
 from __future__ import annotations
 
 import copy
 import csv
+import functools
+import io
 import math
 import re
+import unicodedata
 from pathlib import Path
 
 import jsonschema
@@ -30,13 +37,83 @@ class ConfigError(ValueError):
     """A configuration mistake, with a message fit to show a user as it is."""
 
 
+def yaml_text_hint(value) -> str:
+    """A hint for a number YAML read as text (``1.0e5``, ``1e-3``), else ''."""
+    if isinstance(value, str) and re.fullmatch(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+", value):
+        return " (YAML reads 1.0e5 as text: write 1.0e+5)"
+    return ""
+
+
 def _key_path(path) -> str:
     return ".".join(str(p) for p in path) or "(top level)"
 
 
-def _short(value) -> str:
+def short_value(value) -> str:
+    """repr of a value, cut to 60 characters for a one-line message."""
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
+
+
+@functools.cache
+def _default_config(path: Path) -> dict:
+    return yaml.safe_load(Path(path).read_text())
+
+
+def get_key(config: dict, key: str):
+    """The value at a dotted key (``materials.AM.diameter``); KeyError if absent."""
+    node = config
+    for part in key.split("."):
+        node = node[part]
+    return node
+
+
+def _leaves(node, prefix: str):
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _leaves(v, f"{prefix}.{k}")
+    else:
+        yield prefix, node
+
+
+def changed_keys(config: dict, keys, root: Path = ROOT) -> list[str]:
+    """The dotted leaf keys under ``keys`` whose value differs from config/config.yaml.
+
+    That file is the default every run starts from (presets and the user's files
+    overlay it), so a key that differs from it is one somebody set.
+    """
+    default_path = Path(root) / "config" / "config.yaml"
+    if not default_path.is_file():  # a case table elsewhere (tests): the package's default
+        default_path = ROOT / "config" / "config.yaml"
+    default = _default_config(default_path)
+    out = []
+    for key in keys:
+        try:
+            value = get_key(config, key)
+        except (KeyError, TypeError):
+            continue
+        for leaf, v in _leaves(value, key):
+            try:
+                unchanged = get_key(default, leaf) == v
+            except (KeyError, TypeError):
+                unchanged = False
+            if not unchanged and leaf not in out:
+                out.append(leaf)
+    return out
+
+
+def derived_error(config: dict, keys, problem: str, root: Path = ROOT) -> ConfigError:
+    """A failed check on a value derived from several keys, naming the ones the user set.
+
+    It leads with the keys under ``keys`` that differ from the default config
+    (those a user changed), each with its value; if none differs, with all of
+    ``keys``. ``problem`` says what the derived value is and what is allowed.
+    """
+    changed = changed_keys(config, keys, root)
+    named = changed or [leaf for key in keys for leaf, _ in _leaves(get_key(config, key), key)]
+    shown = ", ".join(f"{k} = {short_value(get_key(config, k))}" for k in named[:4])
+    if len(named) > 4:
+        shown += f" (and {len(named) - 4} more{' changed' if changed else ''} keys)"
+    return ConfigError(f"{shown}: {problem}")
 
 
 def _describe(error: jsonschema.ValidationError) -> str:
@@ -55,25 +132,23 @@ def _describe(error: jsonschema.ValidationError) -> str:
         missing = [k for k in s if k not in error.instance]
         return f"{key}: missing key {', '.join(map(repr, missing))}"
     if v == "type":
-        hint = ""
-        if isinstance(error.instance, str) and re.fullmatch(r"[-+]?[\d.]+[eE]\d+", error.instance):
-            hint = " (YAML reads 1.0e5 as text: write 1.0e+5)"
-        return f"{key} = {_short(error.instance)}: must be of type {s}{hint}"
+        hint = yaml_text_hint(error.instance)
+        return f"{key} = {short_value(error.instance)}: must be of type {s}{hint}"
     if v == "enum":
-        return f"{key} = {_short(error.instance)}: must be one of {', '.join(map(str, s))}"
+        return f"{key} = {short_value(error.instance)}: must be one of {', '.join(map(str, s))}"
     if v == "minimum":
-        return f"{key} = {_short(error.instance)}: must be >= {s}"
+        return f"{key} = {short_value(error.instance)}: must be >= {s}"
     if v == "exclusiveMinimum":
-        return f"{key} = {_short(error.instance)}: must be > {s}"
+        return f"{key} = {short_value(error.instance)}: must be > {s}"
     if v == "maximum":
-        return f"{key} = {_short(error.instance)}: must be <= {s}"
+        return f"{key} = {short_value(error.instance)}: must be <= {s}"
     if v == "exclusiveMaximum":
-        return f"{key} = {_short(error.instance)}: must be < {s}"
+        return f"{key} = {short_value(error.instance)}: must be < {s}"
     if v == "pattern":
-        return f"{key} = {_short(error.instance)}: must match {s}"
+        return f"{key} = {short_value(error.instance)}: must match {s}"
     if v in ("minItems", "maxItems", "minProperties"):
-        return f"{key} = {_short(error.instance)}: violates {v} {s}"
-    return f"{key} = {_short(error.instance)}: {error.message}"
+        return f"{key} = {short_value(error.instance)}: violates {v} {s}"
+    return f"{key} = {short_value(error.instance)}: {error.message}"
 
 
 def _best_error(errors: list[jsonschema.ValidationError]) -> jsonschema.ValidationError:
@@ -90,8 +165,12 @@ def validate_schema(config: dict) -> None:
         raise ConfigError(_describe(_best_error(errors)))
 
 
-def check_semantics(config: dict) -> None:
-    """Cross-field rules a schema cannot express."""
+def check_semantics(config: dict, root: Path = ROOT) -> None:
+    """Cross-field rules a schema cannot express.
+
+    A rule on a value derived from several keys names the ones the user set
+    (``derived_error``); ``root`` holds the default config they are compared with.
+    """
     comps = config["formulation"]["components"]
     total = sum(c["mass_fraction"] for c in comps.values())
     if not math.isclose(total, 1.0, abs_tol=1e-6):
@@ -110,40 +189,130 @@ def check_semantics(config: dict) -> None:
     needed = {"flood": "flood_factor", "metered": "fill_time"}[feed["mode"]]
     if needed not in feed:
         raise ConfigError(f"feed.mode = {feed['mode']!r}: needs feed.{needed}")
-    if config["materials"]["BC"]["diameter"] > config["materials"]["AM"]["diameter"]:
-        raise ConfigError(
-            f"materials.BC.diameter = {config['materials']['BC']['diameter']!r}: "
-            "must not exceed materials.AM.diameter"
+    am, bc = config["materials"]["AM"]["diameter"], config["materials"]["BC"]["diameter"]
+    if bc > am:
+        raise derived_error(
+            config,
+            ("materials.BC.diameter", "materials.AM.diameter"),
+            f"the BC diameter ({bc:.3g} m) must not exceed the AM diameter ({am:.3g} m)",
+            root,
         )
-    margin = config["section"]["end_margin_diameters"] * config["materials"]["AM"]["diameter"]
-    length = config["geometry"]["filament_length_diameters"] * config["geometry"]["outlet_diameter"]
+    outlet = config["geometry"]["outlet_diameter"]
+    if outlet < 2.0 * am:
+        raise derived_error(
+            config,
+            ("geometry.outlet_diameter", "materials.AM.diameter"),
+            f"the outlet ({outlet:.3g} m) must be at least two AM diameters ({2 * am:.3g} m) "
+            "for particles to leave",
+            root,
+        )
+    margin = config["section"]["end_margin_diameters"] * am
+    length = config["geometry"]["filament_length_diameters"] * outlet
     if 2.0 * margin >= length:
-        raise ConfigError(
-            f"section.end_margin_diameters = {config['section']['end_margin_diameters']!r}: "
-            f"the two end margins ({2 * margin:.3g} m) leave nothing of the "
-            f"{length:.3g} m filament (geometry.filament_length_diameters)"
+        raise derived_error(
+            config,
+            (
+                "section.end_margin_diameters",
+                "materials.AM.diameter",
+                "geometry.filament_length_diameters",
+                "geometry.outlet_diameter",
+            ),
+            f"the two end margins of the filament section (2 x section.end_margin_diameters "
+            f"x the AM diameter = {2 * margin:.3g} m) leave nothing of the {length:.3g} m "
+            "filament (geometry.filament_length_diameters x geometry.outlet_diameter)",
+            root,
         )
-    if config["geometry"]["outlet_diameter"] < 2.0 * config["materials"]["AM"]["diameter"]:
-        raise ConfigError(
-            f"geometry.outlet_diameter = {config['geometry']['outlet_diameter']!r}: "
-            "must be at least two AM diameters for particles to leave"
+    sim = config["simulation"]
+    if sim["segment_revolutions"] > sim["max_revolutions"]:
+        raise derived_error(
+            config,
+            ("simulation.segment_revolutions", "simulation.max_revolutions"),
+            f"one segment ({sim['segment_revolutions']:g} screw revolutions) is longer than "
+            f"the whole run (simulation.max_revolutions = {sim['max_revolutions']:g}); "
+            "simulation.segment_revolutions must not exceed it",
+            root,
         )
+    window = config["steady_state"]["window_segments"] * sim["segment_revolutions"]
+    if window > sim["max_revolutions"] * (1.0 + 1e-9):
+        raise derived_error(
+            config,
+            (
+                "steady_state.window_segments",
+                "simulation.segment_revolutions",
+                "simulation.max_revolutions",
+            ),
+            f"the steady-state window (steady_state.window_segments x "
+            f"simulation.segment_revolutions = {window:g} screw revolutions) is longer than "
+            f"the run (simulation.max_revolutions = {sim['max_revolutions']:g}): a stationary "
+            "extruder could never be detected",
+            root,
+        )
+
+
+def _read_table(path: Path) -> list[tuple[int, list[str]]]:
+    """The rows of a TSV file with their line numbers: UTF-8 (a byte-order mark is
+    dropped), fields split at every tab, quotes and backslashes kept as written;
+    blank lines are skipped."""
+    try:
+        text = Path(path).read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError as err:
+        raise ConfigError(
+            f"cases = {str(path)!r}: not UTF-8 text ({err.reason} at byte {err.start}); "
+            "save the table as UTF-8"
+        ) from None
+    reader = csv.reader(io.StringIO(text, newline=""), delimiter="\t", quoting=csv.QUOTE_NONE)
+    return [(reader.line_num, row) for row in reader if any(f.strip() for f in row)]
+
+
+def _control_character(text: str) -> str | None:
+    """The first character of ``text`` that is a control or line/paragraph separator."""
+    for ch in text:
+        if unicodedata.category(ch) in ("Cc", "Zl", "Zp"):
+            return ch
+    return None
 
 
 def read_cases(path: Path, config: dict) -> list[dict]:
-    """The case matrix (config/cases.tsv) plus sweeps, validated."""
+    """The case matrix (config/cases.tsv) plus sweeps, validated.
+
+    The table is read exactly (nothing cut, nothing unquoted) so that what rule
+    case_matrix writes back (``cases_tsv``) reads as the same cases; what a TSV
+    cannot hold (a tab or control character in a field) is refused.
+    """
     if not Path(path).is_file():
         raise ConfigError(f"cases = {str(path)!r}: file not found")
-    with open(path, newline="") as fh:
-        rows = list(csv.DictReader(fh, delimiter="\t"))
-    if not rows:
+    table = _read_table(path)
+    if len(table) < 2:
         raise ConfigError(f"cases = {str(path)!r}: no cases")
-    header = tuple(rows[0].keys())
+    header = tuple(table[0][1])
     if header != CASE_COLUMNS:
         raise ConfigError(
-            f"{path}: columns are {', '.join(header)}; expected {', '.join(CASE_COLUMNS)}"
+            f"{path}: columns are {', '.join(map(repr, header))}; "
+            f"expected {', '.join(map(repr, CASE_COLUMNS))} (tab-separated)"
         )
-    cases = [_case(row, path, i + 2, config) for i, row in enumerate(rows)]
+    rows = []
+    for line, fields in table[1:]:
+        if len(fields) > len(CASE_COLUMNS):
+            raise ConfigError(
+                f"{path} line {line}: {len(fields)} tab-separated fields, expected "
+                f"{len(CASE_COLUMNS)} ({', '.join(CASE_COLUMNS)}): a tab inside the "
+                "description? A TSV field cannot hold a tab; write spaces"
+            )
+        if len(fields) < len(CASE_COLUMNS) - 1:
+            raise ConfigError(
+                f"{path} line {line}: {len(fields)} fields, expected {len(CASE_COLUMNS)} "
+                f"({', '.join(CASE_COLUMNS)}) separated by tabs"
+            )
+        row = dict(zip(CASE_COLUMNS, fields, strict=False))
+        for column, value in row.items():
+            bad = _control_character(value)
+            if bad is not None:
+                raise ConfigError(
+                    f"{path} line {line}: {column} = {value!r} holds the control character "
+                    f"U+{ord(bad):04X}; a case table holds printable text only"
+                )
+        rows.append((line, row))
+    cases = [_case(row, path, line, config) for line, row in rows]
     by_name = {c["case"]: c for c in cases}
     if len(by_name) != len(cases):
         names = [c["case"] for c in cases]
@@ -167,7 +336,36 @@ def read_cases(path: Path, config: dict) -> list[dict]:
                 raise ConfigError(f"{key}: case {case['case']!r} exists already")
             by_name[case["case"]] = case
             cases.append(case)
+    _check_letter_case([c["case"] for c in cases], path)
     return cases
+
+
+def _check_letter_case(names: list[str], path) -> None:
+    """Refuse names that differ only in letter case: their result folders would collide
+    on case-insensitive file systems (macOS, Windows)."""
+    seen: dict[str, str] = {}
+    for name in names:
+        other = seen.setdefault(name.casefold(), name)
+        if other != name:
+            raise ConfigError(
+                f"{path}: case names {other!r} and {name!r} differ only in letter case; "
+                "they collide on case-insensitive file systems (macOS, Windows): rename one"
+            )
+
+
+def cases_tsv(cases: list[dict]) -> str:
+    """The case matrix as TSV text, as rule case_matrix writes it: ``read_cases`` of it
+    gives the same cases (rpm as its exact float repr, descriptions as read)."""
+
+    def field(case: dict, column: str) -> str:
+        text = repr(float(case[column])) if column == "rpm" else str(case[column])
+        if _control_character(text) is not None:  # a tab or newline would cut the row
+            raise ValueError(f"case {case['case']!r}: {column} = {text!r} cannot be written to TSV")
+        return text
+
+    lines = ["\t".join(CASE_COLUMNS)]
+    lines += ["\t".join(field(case, c) for c in CASE_COLUMNS) for case in cases]
+    return "\n".join(lines) + "\n"
 
 
 def _case(row: dict, source, line: int | None, config: dict) -> dict:
@@ -198,7 +396,8 @@ def _case(row: dict, source, line: int | None, config: dict) -> dict:
         "feeding": feeding,
         "cohesion": cohesion,
         "rpm": rpm,
-        "description": str(row.get("description") or "").strip(),
+        # as written: stripping or unquoting would change the text that round-trips
+        "description": str(row.get("description") or ""),
     }
 
 
@@ -215,11 +414,32 @@ def check_figures(config: dict, case_names: list[str]) -> None:
                 )
 
 
+def check_lab_parameters(config: dict, root: Path = ROOT) -> dict:
+    """The lab-scale extruder file (``geometry.lab_parameters``), checked as rule geometry
+    will check it, so a mistake in it stops the workflow at start-up; returns its values."""
+    from cathode_dem import geometry  # numpy and the mesh checks: only needed here
+
+    name = config["geometry"]["lab_parameters"]
+    where = f"geometry.lab_parameters = {name!r}"
+    path = Path(root) / name
+    if not path.is_file():
+        raise ConfigError(f"{where}: file not found")
+    try:
+        return geometry.load_lab_parameters(path)
+    except geometry.GeometryError as err:
+        raise ConfigError(f"{where}: {err}") from None
+
+
 def validate(config: dict, root: Path = ROOT) -> list[dict]:
-    """Validate everything; return the case list. Raises ConfigError."""
+    """Validate everything; return the case list. Raises ConfigError.
+
+    The run plans of the cases are checked after this (``budget.check``): they need
+    the extruder's dimensions, and this needs nothing but the files.
+    """
     validate_schema(config)
-    check_semantics(config)
-    cases = read_cases(root / config["cases"], config)
+    check_semantics(config, root)
+    check_lab_parameters(config, root)
+    cases = read_cases(Path(root) / config["cases"], config)
     check_figures(config, [c["case"] for c in cases])
     return cases
 

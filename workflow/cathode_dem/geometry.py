@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from cathode_dem.config import yaml_text_hint
 from cathode_dem.io import write_json, write_text
 from cathode_dem.meshcheck import (
     GeometryError,
@@ -81,15 +82,22 @@ FEEDING_STRATEGIES = {"premix": ["premix"], "sequential": ["premix"], "side_by_s
 
 
 def _validate_lab(lab: dict) -> dict:
-    missing = [k for k in (*LENGTH_KEYS, *OTHER_KEYS) if k not in lab]
-    unknown = [k for k in lab if k not in (*LENGTH_KEYS, *OTHER_KEYS)]
-    if missing or unknown:
-        raise GeometryError(f"lab parameters: missing {missing}, unknown {unknown}")
+    allowed = (*LENGTH_KEYS, *OTHER_KEYS)
+    unknown = [k for k in lab if k not in allowed]
+    if unknown:
+        raise GeometryError(
+            f"unknown lab parameter {', '.join(map(repr, unknown))}; allowed: {', '.join(allowed)}"
+        )
+    missing = [k for k in allowed if k not in lab]
+    if missing:
+        raise GeometryError(f"missing lab parameter {', '.join(map(repr, missing))}")
     out = {}
     for k in LENGTH_KEYS:
         v = lab[k]
         if isinstance(v, bool) or not isinstance(v, int | float) or not v > 0:
-            raise GeometryError(f"lab parameter {k} = {v!r}: must be a positive length in m")
+            raise GeometryError(
+                f"lab parameter {k} = {v!r}: must be a positive length in m{yaml_text_hint(v)}"
+            )
         out[k] = float(v)
     starts = lab["flight_starts"]
     if isinstance(starts, bool) or not isinstance(starts, int) or starts < 1:
@@ -126,10 +134,21 @@ def _validate_lab(lab: dict) -> dict:
 
 
 def load_lab_parameters(path: Path) -> dict:
-    """Read and validate the lab-scale extruder parameters (YAML, SI units)."""
-    data = yaml.safe_load(Path(path).read_text())
+    """Read and validate the lab-scale extruder parameters (YAML, SI units).
+
+    Every mistake, the file's syntax included, is one GeometryError line.
+    """
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        problem = getattr(err, "problem", None) or type(err).__name__
+        raise GeometryError(f"not valid YAML{where}: {problem}") from None
     if not isinstance(data, dict):
-        raise GeometryError(f"{path}: expected a mapping of lab parameters")
+        raise GeometryError(
+            f"expected a mapping of lab parameters (name: value), found {type(data).__name__}"
+        )
     return _validate_lab(data)
 
 

@@ -1,15 +1,14 @@
 """Rule case_matrix: write the validated case matrix (config cases plus sweeps)."""
 
 from cathode_dem import stage
-from cathode_dem.io import write_text
-
-COLUMNS = ("case", "feeding", "cohesion", "rpm", "description")
+from cathode_dem.config import cases_tsv
+from cathode_dem.io import atomic_path
 
 
 def main(smk):
-    lines = ["\t".join(COLUMNS)]
-    lines += ["\t".join(str(case[c]) for c in COLUMNS) for case in smk.params.cases]
-    write_text(smk.output.cases, "\n".join(lines) + "\n")
+    # UTF-8 whatever the locale, so the descriptions read back exactly (config.read_cases)
+    with atomic_path(smk.output.cases) as tmp:
+        tmp.write_text(cases_tsv(smk.params.cases), encoding="utf-8")
 
 
 stage.run(snakemake, main)  # noqa: F821
