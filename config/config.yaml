@@ -208,6 +208,52 @@ properties:
   monte_carlo_points: 200000
   resolution_study: [4, 6, 8]
 
+# What one case may cost, checked before any job from each case's run plan (the
+# geometry's dimensions without meshes): `snakemake -n` prints every prediction and
+# a case above a ceiling is refused with its prediction and the keys it comes from.
+# The one key to change for a cluster: `limits.machine: cluster` (config/paper.yaml
+# sets it). Throughputs are the measured ones (README, BENCHMARKS.md).
+limits:
+  machine: laptop  # which ceilings apply: laptop or cluster
+  laptop:
+    # ~2 GB of LIGGGHTS memory (~2 kB per particle); at 2e6 particle-steps/s each step
+    # takes 0.5 s. The default holds 4.7e4 particles, smoke 7.4e4.
+    particles: 1.0e+6
+    # About a day of one core at the measured 1.8-3.5e6 particle-steps/s. The default's
+    # slowest case (E, 50 rpm, 4 revolutions) predicts 7.9e10; 8 revolutions 1.6e11.
+    particle_steps: 2.0e+11
+    # About a day at the ~200 steps/s LIGGGHTS ran the smoke cases with a few thousand
+    # particles (moving meshes cost per step whatever the particle count); default E 1.7e6.
+    steps: 2.0e+7
+    # Largest job (LIGGGHTS, or the property solves at ~230 B per voxel): 8 GB, what a
+    # 16 GB laptop can give one job. The default predicts ~1000 MB for each.
+    memory_mb: 8000
+    # ~7 GB at 230 B per voxel; the 300^3 benchmark packing (2.7e7) solves in ~17 s.
+    # The default's grid: 432 x 96 x 96 = 4.0e6.
+    voxels: 3.0e+7
+    # ~20 min at the measured ~1.2 us per point; the porosity's standard error is then
+    # 1.6e-5, far below the voxel error. The default uses 2e5.
+    monte_carlo_points: 1.0e+9
+  cluster:
+    particles: 1.0e+8  # 450 times the paper's 2.2e5, ~200 GB over the ranks
+    # The paper's slowest case (E, 50 rpm) to its 50-revolution limit predicts 4.6e14
+    # particle-steps and 2.1e9 steps: both pass with a margin; the steady state is
+    # expected to stop it far earlier. Beyond that no preset of this study goes.
+    particle_steps: 1.0e+15
+    steps: 1.0e+10
+    memory_mb: 5.0e+5  # a large-memory node (512 GB); the paper requests 30 GB
+    voxels: 2.0e+9  # ~460 GB at 230 B per voxel; the paper's grid is 7.8e6
+    monte_carlo_points: 1.0e+10  # ~3 h of one core; the paper uses 1e6
+  # On every machine (physics, not cost). Hertz contacts and sjkr cohesion assume
+  # overlaps far below the reduced radius R* (DEM practice: ~1 %); at half of it the
+  # model means nothing. The presets' largest predicted overlaps (BC-BC impacts at
+  # the feed speed): 0.21 R* default, 0.44 smoke, 0.013 paper.
+  max_overlap_over_radius: 0.5
+  # Two particles closing at the fastest predicted speed (flight tip or feed) must not
+  # cross the neighbour skin in one step, LIGGGHTS's own criterion (check/timestep/gran:
+  # skin over travel > 1). Default 0.023, smoke 0.057.
+  max_travel_over_skin: 1.0
+
 figures:
   # Which cases each figure compares (names from the case matrix).
   fig3_mixing: [A, B, C]

@@ -54,6 +54,11 @@ steady_state:
   am_fraction_tolerance: 0.02
   min_particles_out: 2000
 
+# The study's scale exceeds a laptop's ceilings by far (case E predicts 4.6e14
+# particle-steps): it is meant for a cluster, so the cluster's ceilings apply.
+limits:
+  machine: cluster
+
 properties:
   voxels_per_bc_diameter: 10
   solver_tolerance: 1.0e-6

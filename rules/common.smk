@@ -1,12 +1,20 @@
-# Validation of config and case matrix (before any job), and path helpers.
+# Validation of config, lab geometry and case matrix, then of every case's predicted
+# cost against limits (before any job, and before any results/ folder), and path helpers.
+from pathlib import Path
+
+from cathode_dem import budget
 from cathode_dem.config import ConfigError, validate
 from cathode_dem.runplan import PLAN_CONFIG_KEYS
 
 try:
-    CASES = validate(config)
+    # relative paths in the config are relative to the working directory, as in the rules
+    CASES = validate(config, root=Path.cwd())
+    PREDICTIONS = budget.check(config, CASES, root=Path.cwd())
 except ConfigError as err:
     sys.stderr.write(f"Configuration error: {err}\n")
     sys.exit(1)
+if workflow.is_main_process:  # not again in every job a cluster executor starts
+    sys.stderr.write(budget.report(config, PREDICTIONS))
 
 CASE_NAMES = [c["case"] for c in CASES]
 CASE_BY_NAME = {c["case"]: c for c in CASES}

@@ -3,7 +3,7 @@ description: Configuration of the extrusion study (SI units). Presets overlay co
 type: object
 additionalProperties: false
 required: [study, cases, sweeps, formulation, materials, contact, cohesion, reductions, geometry,
-           feed, simulation, steady_state, section, properties, figures]
+           feed, simulation, steady_state, section, properties, limits, figures]
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
   nonnegative: {type: number, minimum: 0}
@@ -42,6 +42,17 @@ $defs:
   case_list:
     type: array
     items: {type: string}
+  ceilings:
+    type: object
+    additionalProperties: false
+    required: [particles, particle_steps, steps, memory_mb, voxels, monte_carlo_points]
+    properties:
+      particles: {$ref: "#/$defs/positive"}
+      particle_steps: {$ref: "#/$defs/positive"}
+      steps: {$ref: "#/$defs/positive"}
+      memory_mb: {$ref: "#/$defs/positive"}
+      voxels: {$ref: "#/$defs/positive"}
+      monte_carlo_points: {$ref: "#/$defs/positive"}
 properties:
   study:
     type: object
@@ -206,6 +217,16 @@ properties:
         oneOf:
           - {type: "null"}
           - {type: array, minItems: 2, maxItems: 4, items: {type: number, minimum: 1, maximum: 64}}
+  limits:
+    type: object
+    additionalProperties: false
+    required: [machine, laptop, cluster, max_overlap_over_radius, max_travel_over_skin]
+    properties:
+      machine: {type: string, enum: [laptop, cluster]}
+      laptop: {$ref: "#/$defs/ceilings"}
+      cluster: {$ref: "#/$defs/ceilings"}
+      max_overlap_over_radius: {$ref: "#/$defs/positive"}
+      max_travel_over_skin: {$ref: "#/$defs/positive"}
   figures:
     type: object
     additionalProperties: false

@@ -292,11 +292,13 @@ def feed_solid_rate(feed_cfg: dict, free_volume: float, capacity: float) -> floa
 
 
 def estimate_cost(plan: dict, particle_steps_per_second: float = 2.0e6) -> dict:
-    """Cluster request for a case: runtime (minutes) and memory (MB) at its maximum length.
+    """Predicted cost of a case at its maximum length, and its cluster request.
 
     The particle count is what the free volume holds at the feed packing; the
     throughput is the measured single-core rate of this contact model, shared
-    by the ranks (scaling taken as 70 % efficient).
+    by the ranks (scaling taken as 70 % efficient). Returns the particles at
+    fill, steps, particle-steps and predicted seconds, and the request: runtime
+    (minutes, with a margin) and memory (MB).
     """
     d = plan["materials"]["diameter"]
     phi = plan["formulation"]["am_volume_fraction"]
@@ -309,6 +311,10 @@ def estimate_cost(plan: dict, particle_steps_per_second: float = 2.0e6) -> dict:
     seconds = particles * steps / (particle_steps_per_second * (1 + 0.7 * (ranks - 1)))
     return {
         "particles": particles,
+        "steps": steps,
+        "particle_steps": particles * steps,
+        "seconds": seconds,
+        "particle_steps_per_second": particle_steps_per_second,
         "runtime_minutes": max(10, math.ceil(1.5 * seconds / 60.0) + 5),
         "mem_mb": max(1000, math.ceil(500 + 2e-3 * particles) * ranks),
     }

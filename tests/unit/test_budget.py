@@ -1,0 +1,196 @@
+"""Each case's predicted cost and overlaps are checked against stated ceilings before any job."""
+
+from __future__ import annotations
+
+import copy
+import shutil
+import subprocess
+import time
+
+import pytest
+from cathode_dem import config as config_mod
+from cathode_dem import runplan
+from cathode_dem.config import ConfigError, deep_merge, validate
+
+from tests.conftest import ROOT
+
+SNAKEMAKE = shutil.which("snakemake", path=str(ROOT / ".venv" / "bin")) or "snakemake"
+
+
+def _check(cfg: dict) -> list[dict]:
+    from cathode_dem import budget
+
+    return budget.check(cfg, validate(cfg))
+
+
+def test_presets_pass_their_ceilings():
+    for name, cfg in config_mod.preset_configs(ROOT).items():
+        predictions = _check(cfg)
+        assert [p["case"] for p in predictions] == ["A", "B", "C", "D", "E"], name
+
+
+def test_paper_preset_needs_the_cluster_ceilings():
+    paper = config_mod.preset_configs(ROOT)["paper"]
+    assert paper["limits"]["machine"] == "cluster"
+    with pytest.raises(ConfigError) as info:
+        _check(deep_merge(paper, {"limits": {"machine": "laptop"}}))
+    message = str(info.value)
+    assert "limits.laptop." in message and "limits.machine" in message, message
+
+
+def test_dimension_model_matches_the_geometry_job(tmp_path, default_config):
+    """The start-up estimate of the extruder equals what rule geometry writes (no meshes)."""
+    from cathode_dem import budget
+    from cathode_dem import geometry as geo
+
+    g = default_config["geometry"]
+    built = geo.build_geometry(
+        lab=geo.load_lab_parameters(ROOT / g["lab_parameters"]),
+        outlet_diameter=g["outlet_diameter"],
+        keep_length_fraction=g["keep_length_fraction"],
+        filament_length_diameters=g["filament_length_diameters"],
+        resolution=g.get("resolution", {}),
+        min_clearance=g["min_clearance"],
+        outdir=tmp_path,
+    )
+    model = budget.dimension_model(default_config)
+    for key in ("scaled", "volumes", "filament", "box", "inlets", "screws", "meshes"):
+        _assert_close(model[key], built[key], key)
+    plan_model = runplan.build_plan(default_config, validate(default_config)[2], model)
+    plan_built = runplan.build_plan(default_config, validate(default_config)[2], built)
+    _assert_close(plan_model, plan_built, "plan")
+
+
+def _assert_close(a, b, where: str) -> None:
+    """Equal structure and strings; numbers equal to the STL's 10-digit rounding."""
+    if isinstance(b, dict):
+        assert isinstance(a, dict) and sorted(a) == sorted(b), where
+        for k in b:
+            _assert_close(a[k], b[k], f"{where}.{k}")
+    elif isinstance(b, list | tuple):
+        assert len(a) == len(b), where
+        for k, (x, y) in enumerate(zip(a, b, strict=True)):
+            _assert_close(x, y, f"{where}[{k}]")
+    elif isinstance(b, float):
+        assert a == pytest.approx(b, rel=1e-6, abs=1e-12), where
+    else:
+        assert a == b, where
+
+
+def _sweep_rpm(value):
+    return {"sweeps": [{"base": "C", "parameter": "rpm", "values": [value]}]}
+
+
+REFUSED = {
+    "rpm so low the run never ends": (_sweep_rpm(0.01), ["case C_rpm0p01", "rpm = 0.01", "steps"]),
+    "far too many revolutions": (
+        {"simulation": {"max_revolutions": 1000.0}},
+        ["simulation.max_revolutions = 1000.0", "particle-steps", "limits.laptop.particle_steps"],
+    ),
+    "stiffness divisor makes overlaps absurd": (
+        {"reductions": {"stiffness_divisor": 1.0e10}},
+        [
+            "reductions.stiffness_divisor = 10000000000.0",
+            "overlap",
+            "limits.max_overlap_over_radius",
+        ],
+    ),
+    "density factor makes the time step absurd": (
+        {"reductions": {"density_factor": 1.0e6}},
+        ["reductions.density_factor = 1000000.0", "limits."],
+    ),
+    "monte carlo points": (
+        {"properties": {"monte_carlo_points": 1.0e12}},
+        ["properties.monte_carlo_points = 1000000000000.0", "limits.laptop.monte_carlo_points"],
+    ),
+    "voxels per BC diameter": (
+        {"properties": {"voxels_per_bc_diameter": 64}},
+        ["properties.voxels_per_bc_diameter = 64", "voxels", "limits.laptop."],
+    ),
+    "too many particles": (
+        {"materials": {"AM": {"diameter": 1.0e-6}, "BC": {"diameter": 0.5e-6}}},
+        ["materials.AM.diameter = 1e-06", "particles", "limits.laptop."],
+    ),
+}
+
+
+@pytest.mark.parametrize("name", sorted(REFUSED))
+def test_unaffordable_or_absurd_case_is_refused(name, default_config):
+    overlay, expected = REFUSED[name]
+    with pytest.raises(ConfigError) as info:
+        _check(deep_merge(default_config, overlay))
+    message = str(info.value)
+    assert "\n" not in message
+    assert "predicted" in message, message
+    for text in expected:
+        assert text in message, message
+
+
+def test_cluster_ceilings_still_refuse_the_absurd(default_config):
+    cfg = deep_merge(
+        default_config,
+        {"limits": {"machine": "cluster"}, "properties": {"monte_carlo_points": 1.0e12}},
+    )
+    with pytest.raises(ConfigError, match="limits.cluster.monte_carlo_points"):
+        _check(cfg)
+
+
+def test_override_key_lifts_the_laptop_ceilings(default_config):
+    cfg = deep_merge(default_config, {"simulation": {"max_revolutions": 40.0}})
+    with pytest.raises(ConfigError):
+        _check(cfg)
+    cfg["limits"]["machine"] = "cluster"
+    assert len(_check(cfg)) == 5
+
+
+def test_prediction_lines_name_every_quantity(default_config):
+    from cathode_dem import budget
+
+    predictions = _check(copy.deepcopy(default_config))
+    lines = [budget.describe(p) for p in predictions]
+    for case, line in zip("ABCDE", lines, strict=True):
+        assert line.startswith(f"case {case} ")
+        for word in ("steps", "particles at fill", "particle-steps", "MB", "voxels", "overlap"):
+            assert word in line, line
+    # the default's case E: 50 rpm, ten times the steps of C for the same revolutions
+    assert predictions[4]["steps"] == pytest.approx(10 * predictions[2]["steps"], rel=1e-3)
+
+
+def test_dry_run_prints_the_predicted_cost_of_every_case():
+    started = time.monotonic()
+    proc = subprocess.run(
+        [SNAKEMAKE, "-n", "--cores", "1"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    output = proc.stdout + proc.stderr
+    for case in "ABCDE":
+        assert any(
+            line.startswith(f"case {case} ") and "particle-steps" in line
+            for line in output.splitlines()
+        ), output[-3000:]
+    assert time.monotonic() - started < 60
+
+
+def test_snakemake_refuses_an_absurd_value_in_one_line(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("properties:\n  monte_carlo_points: 1.0e+12\n")
+    proc = subprocess.run(
+        [SNAKEMAKE, "-n", "--cores", "1", "--configfile", str(bad)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    output = proc.stdout + proc.stderr
+    assert proc.returncode == 1, output
+    assert "Traceback" not in output
+    errors = [line for line in output.splitlines() if "error" in line.lower()]
+    assert len(errors) == 1, output
+    assert errors[0].startswith("Configuration error: case A (500 rpm): predicted"), errors
+    assert "properties.monte_carlo_points" in errors[0]

@@ -1,0 +1,380 @@
+"""What every case will cost, and whether its numbers make sense, before any job runs.
+
+At start-up each case's run plan is built (``runplan.build_plan``) on the
+extruder's dimension model (:func:`dimension_model`, no meshes written). From
+the plan come the case's predicted cost (``runplan.estimate_cost``: steps,
+particles at fill, particle-steps, memory; :func:`property_grid`: the voxels
+of its property job) and its predicted overlaps (``groups``, recorded in the
+plan) and travel per time step. :func:`check` refuses the first prediction
+above the ceilings under ``limits`` in the config, as one ``ConfigError`` line
+naming the case, the prediction, the ceiling's key and the keys the user set
+that it derives from; :func:`report` is what ``snakemake`` prints per case.
+The cost ceilings depend on the machine (``limits.machine``: laptop or
+cluster); the overlap and travel limits do not, they are about the physics.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from pathlib import Path
+
+import numpy as np
+
+from cathode_dem import config as config_mod
+from cathode_dem import geometry as geo
+from cathode_dem import runplan
+from cathode_dem.config import ROOT, ConfigError, derived_error, short_value
+from cathode_dem.meshcheck import GeometryError, Mesh
+
+#: Memory of the properties job per voxel of its grid: 909 MB maximum RSS for the
+#: default's 432 x 96 x 96 grid (3.98e6 voxels; BENCHMARKS.md, "study default",
+#: properties), interpreter and both solves included.
+BYTES_PER_VOXEL = 230.0
+#: The keyword defaults of ``geometry.build_geometry`` (insertion margin, top cone),
+#: which rule geometry uses, so the model cannot drift from them.
+_BUILD_DEFAULTS = {
+    name: p.default
+    for name, p in inspect.signature(geo.build_geometry).parameters.items()
+    if p.default is not inspect.Parameter.empty
+}
+
+#: The config keys (prefixes) each prediction derives from, to name the ones a user set.
+_TIME_STEP_KEYS = (
+    "simulation.rayleigh_fraction",
+    "reductions",
+    "materials.AM",
+    "materials.BC",
+    "formulation.components",
+)
+_STEP_KEYS = (
+    "simulation.max_revolutions",
+    "simulation.segment_revolutions",
+    "simulation.thermo_per_segment",
+    *_TIME_STEP_KEYS,
+)
+_PARTICLE_KEYS = (
+    "geometry",
+    "feed.packing_fraction",
+    "materials.AM.diameter",
+    "materials.BC.diameter",
+    "formulation",
+)
+_VOXEL_KEYS = (
+    "properties.voxels_per_bc_diameter",
+    "properties.resolution_study",
+    "materials.BC.diameter",
+    "materials.AM.diameter",
+    "section.end_margin_diameters",
+    "geometry.outlet_diameter",
+    "geometry.filament_length_diameters",
+)
+_OVERLAP_KEYS = (
+    "reductions",
+    "materials",
+    "cohesion",
+    "formulation.components",
+    "feed",
+    "geometry",
+    "simulation.gravity",
+)
+_TRAVEL_KEYS = ("simulation.neighbor_skin_bc_diameters", "feed", "geometry", *_TIME_STEP_KEYS)
+
+#: Cost ceilings under limits.<machine>: prediction key, what it counts, derived from,
+#: whether the case's rpm enters. Checked in this order (the total work first).
+COSTS = (
+    ("particles", "particles at fill", _PARTICLE_KEYS, False),
+    ("particle_steps", "particle-steps", (*_STEP_KEYS, *_PARTICLE_KEYS), True),
+    ("steps", "steps", _STEP_KEYS, True),
+    ("memory_mb", "MB of memory", None, False),  # keys: those of the larger job
+    ("voxels", "voxels in the property grid", _VOXEL_KEYS, False),
+    ("monte_carlo_points", "Monte Carlo points", ("properties.monte_carlo_points",), False),
+)
+
+
+def dimension_model(config: dict, root: Path = ROOT) -> dict:
+    """The scaled extruder as rule geometry records it in geometry.json, without meshes.
+
+    The same steps as ``geometry.build_geometry`` up to the volumes, on the same
+    structured grids built in memory (~20 ms), but no STL text and none of the
+    element or clearance checks, which rule geometry still runs. The dimensions,
+    inlet blocks, box and volumes the run plan reads equal the job's to the STL's
+    10-digit rounding (tests/unit/test_budget.py). A parameter that makes the
+    extruder impossible is a ConfigError naming the geometry keys the user set.
+    """
+    g = config["geometry"]
+    lab = config_mod.check_lab_parameters(config, root)
+    try:
+        res = geo._resolution(dict(g.get("resolution") or {}))
+        scale = g["outlet_diameter"] / lab["outlet_diameter"]
+        scaled = {k: lab[k] * scale for k in geo.LENGTH_KEYS} | {k: lab[k] for k in geo.OTHER_KEYS}
+        scaled["outlet_diameter"] = g["outlet_diameter"]
+        scaled["filament_length"] = g["filament_length_diameters"] * g["outlet_diameter"]
+        for key in ("intermesh_clearance", "barrel_clearance"):
+            if scaled[key] < g["min_clearance"]:
+                raise GeometryError(
+                    f"lab parameter {key} scales to {scaled[key]:.3g} m, below min_clearance "
+                    f"{g['min_clearance']:.3g} m"
+                )
+        d = geo._Dims(scaled, g["keep_length_fraction"] * scaled["screw_length"])
+        left, right = geo._screws(d)
+        cone = geo._top_cone(
+            d, _BUILD_DEFAULTS["top_cone_half_angle_deg"], _BUILD_DEFAULTS["top_cone_max_rise"]
+        )
+        raw = {s.name: geo._screw_mesh(d, s, res, cone) for s in (left, right)}
+        raw |= geo._wall_meshes(d, left, res)
+        screw_top_z = max(float(raw[s][0][:, 2].max()) for s in geo.SCREWS)
+        inlets = geo._inlets(
+            d, raw["lid"][0][:-2], screw_top_z, _BUILD_DEFAULTS["insertion_margin"]
+        )
+    except GeometryError as err:
+        raise derived_error(
+            config, ("geometry",), f"the scaled extruder cannot be built: {err}", root
+        ) from None
+    for key, inlet in inlets.items():
+        raw[f"inlet_{key}"] = geo._block_face(inlet["block"])
+        inlet["face"] = f"inlet_{key}.stl"
+
+    static = np.vstack([pts for name, (pts, _) in raw.items() if name not in geo.SCREWS])
+    swept = [geo._swept_bounds(Mesh(s.name, *raw[s.name]), s) for s in (left, right)]
+    lo = np.min([static.min(axis=0), *(b[0] for b in swept)], axis=0)
+    hi = np.max([static.max(axis=0), *(b[1] for b in swept)], axis=0)
+    margin = 0.05 * float((hi - lo).max())
+    box = np.ravel(np.column_stack([lo - margin, hi + margin])).tolist()
+
+    barrel_volume = -geo._tube_volume(*raw["barrel"]) - geo._tube_volume(*raw["die"])
+    screw_volume = sum(geo._tube_volume_below(*raw[s], d.z_top) for s in geo.SCREWS)
+    screw_volume_total = sum(geo._tube_volume(*raw[s]) for s in geo.SCREWS)
+    wall_names = (*geo.SCREWS, *geo.WALL_MESHES)
+    r_out = 0.5 * g["outlet_diameter"]
+    return {
+        "estimate": "budget.dimension_model: geometry.json without meshes or mesh checks",
+        "scale_factor": scale,
+        "outlet_diameter": g["outlet_diameter"],
+        "keep_length_fraction": g["keep_length_fraction"],
+        "filament_length_diameters": g["filament_length_diameters"],
+        "scaled": geo._scaled_dimensions(d, cone, scale, sum(len(raw[n][1]) for n in wall_names)),
+        "meshes": {name: f"{name}.stl" for name in wall_names},
+        "screws": {
+            s.name: {
+                "mesh": f"{s.name}.stl",
+                "origin": s.origin.tolist(),
+                "axis": s.axis.tolist(),
+                "sense": s.sense,
+                "handedness": "right" if s.hand > 0 else "left",
+            }
+            for s in (left, right)
+        },
+        "inlets": inlets,
+        "filament": {
+            "origin": [0.0, 0.0, 0.0],
+            "axis": [0.0, 0.0, -1.0],
+            "radius": r_out,
+            "length": scaled["filament_length"],
+        },
+        "box": box,
+        "volumes": {
+            "free_volume": barrel_volume - screw_volume,
+            "barrel_volume": barrel_volume,
+            "screw_volume": screw_volume,
+            "screw_volume_in_throat": screw_volume_total - screw_volume,
+            "filament_volume": math.pi * r_out**2 * scaled["filament_length"],
+        },
+    }
+
+
+def property_grid(config: dict) -> dict:
+    """The largest voxel grid the properties job labels and solves, and its memory.
+
+    Sized as ``voxels.voxelize`` sizes it: voxels of the BC diameter over the finest
+    of ``voxels_per_bc_diameter`` and the resolution study; across, the filament's
+    diameter; along, the filament section (less the end margins) less one AM
+    diameter (``voxels.voxel_window``: the largest radius at each end).
+    """
+    p, mats, g = config["properties"], config["materials"], config["geometry"]
+    finest = max([p["voxels_per_bc_diameter"], *(p.get("resolution_study") or [])])
+    h = mats["BC"]["diameter"] / finest
+    am = mats["AM"]["diameter"]
+    length = (
+        g["filament_length_diameters"] * g["outlet_diameter"]
+        - 2.0 * config["section"]["end_margin_diameters"] * am
+        - am
+    )
+    n0 = max(0, math.floor(length / h + 1e-9))
+    n1 = math.ceil(g["outlet_diameter"] / h - 1e-9)
+    voxels = n0 * n1 * n1
+    return {
+        "voxels_per_bc_diameter": finest,
+        "shape": [n0, n1, n1],
+        "voxels": voxels,
+        "memory_mb": voxels * BYTES_PER_VOXEL / 1e6,
+    }
+
+
+def _largest_overlap(reductions: dict) -> tuple[float, str]:
+    """The largest predicted overlap over reduced radius of any pair, and what it is."""
+    found = [
+        (value, f"{pair}, {key.replace('_over_radius', '').replace('_', ' ')}")
+        for pair, groups in reductions["dimensionless_groups"].items()
+        for key, value in groups.items()
+        if key.endswith("_over_radius") or "_over_radius_" in key
+        if value is not None
+    ]
+    return max(found)
+
+
+def predict(config: dict, cases: list[dict], root: Path = ROOT) -> list[dict]:
+    """Each case's predicted cost and overlaps from its run plan (see module docstring)."""
+    geometry = dimension_model(config, root)
+    grid = property_grid(config)
+    out = []
+    for case in cases:
+        plan = runplan.build_plan(config, case, geometry)
+        cost = runplan.estimate_cost(plan)
+        red = plan["reductions"]
+        overlap, overlap_what = _largest_overlap(red)
+        speed = max(red["tip_speed"], red["feed_speed"])
+        out.append(
+            {
+                "case": case["case"],
+                "rpm": case["rpm"],
+                "dt": plan["dt"],
+                "mpi_ranks": plan["mpi_ranks"],
+                "steps": cost["steps"],
+                "particles": cost["particles"],
+                "particle_steps": cost["particle_steps"],
+                "hours": cost["seconds"] / 3600.0,
+                "particle_steps_per_second": cost["particle_steps_per_second"],
+                "simulate_memory_mb": cost["mem_mb"],
+                "voxels": grid["voxels"],
+                "voxel_grid": grid["shape"],
+                "properties_memory_mb": grid["memory_mb"],
+                "memory_mb": max(cost["mem_mb"], grid["memory_mb"]),
+                "monte_carlo_points": config["properties"]["monte_carlo_points"],
+                "overlap_over_radius": overlap,
+                "overlap_what": overlap_what,
+                # two particles closing at the fastest predicted speed, per step
+                "speed": speed,
+                "neighbor_skin": plan["neighbor_skin"],
+                "travel_over_skin": 2.0 * speed * plan["dt"] / plan["neighbor_skin"],
+            }
+        )
+    return out
+
+
+def _source(config: dict, keys, prediction: dict, with_rpm: bool, root: Path) -> str:
+    """The user-set keys a prediction derives from, with their values (and the case's rpm)."""
+    named = [
+        f"{k} = {short_value(config_mod.get_key(config, k))}"
+        for k in config_mod.changed_keys(config, keys, root)
+    ]
+    if named:
+        shown = ", ".join(named[:5]) + (f" and {len(named) - 5} more" if len(named) > 5 else "")
+        return f"from {shown}"
+    if with_rpm:
+        return f"from the case's rpm = {prediction['rpm']!r}, other inputs as in config/config.yaml"
+    return f"from {', '.join(keys)} as in config/config.yaml"
+
+
+def check(config: dict, cases: list[dict], root: Path = ROOT) -> list[dict]:
+    """Refuse the first case whose prediction exceeds a ceiling; return all predictions.
+
+    Cost ceilings: ``limits.<limits.machine>``; overlaps: ``limits.max_overlap_over_radius``;
+    travel per step: ``limits.max_travel_over_skin``. Raises ConfigError (one line).
+    """
+    limits = config["limits"]
+    machine = limits["machine"]
+    ceilings = limits[machine]
+    predictions = predict(config, cases, root)
+    for p in predictions:
+        where = f"case {p['case']} ({p['rpm']:g} rpm): predicted"
+        for name, label, keys, with_rpm in COSTS:
+            if p[name] <= ceilings[name]:
+                continue
+            if keys is None:  # memory: the larger of the two jobs
+                keys = (
+                    (*_PARTICLE_KEYS, "simulation.mpi_ranks")
+                    if p["simulate_memory_mb"] >= p["properties_memory_mb"]
+                    else _VOXEL_KEYS
+                )
+            if machine == "laptop":
+                hint = (
+                    f"; on a cluster set limits.machine: cluster "
+                    f"(ceiling {limits['cluster'][name]:g})"
+                )
+            else:
+                hint = f"; raise limits.{machine}.{name} if your allocation affords it"
+            raise ConfigError(
+                f"{where} {p[name]:.3g} {label} ({_detail(p, name)}) exceed "
+                f"limits.{machine}.{name} = {ceilings[name]:g}{hint}; "
+                f"{_source(config, keys, p, with_rpm, root)}"
+            )
+        if p["overlap_over_radius"] > limits["max_overlap_over_radius"]:
+            raise ConfigError(
+                f"{where} overlap of {p['overlap_over_radius']:.3g} reduced radii "
+                f"({p['overlap_what']}) exceeds limits.max_overlap_over_radius = "
+                f"{limits['max_overlap_over_radius']:g}: Hertz contacts need small overlaps; "
+                f"{_source(config, _OVERLAP_KEYS, p, True, root)}"
+            )
+        if p["travel_over_skin"] > limits["max_travel_over_skin"]:
+            raise ConfigError(
+                f"{where} travel per time step of {p['travel_over_skin']:.3g} neighbour skins "
+                f"(2 x {p['speed']:.3g} m/s x dt {p['dt']:.3g} s / {p['neighbor_skin']:.3g} m) "
+                f"exceeds limits.max_travel_over_skin = {limits['max_travel_over_skin']:g}: "
+                f"contacts would be missed; {_source(config, _TRAVEL_KEYS, p, True, root)}"
+            )
+    return predictions
+
+
+def _detail(p: dict, name: str) -> str:
+    """How a predicted quantity arises, for its refusal message."""
+    if name in ("particle_steps", "steps"):
+        return (
+            f"{p['steps']:.3g} steps of {p['dt']:.3g} s x {p['particles']:.3g} particles, "
+            f"~{_duration(p['hours'])} on {p['mpi_ranks']} rank(s)"
+        )
+    if name == "particles":
+        return "what the modelled free volume holds at the feed packing"
+    if name == "memory_mb":
+        return (
+            f"simulate {p['simulate_memory_mb']:.0f} MB, properties "
+            f"{p['properties_memory_mb']:.0f} MB for {p['voxels']:.3g} voxels"
+        )
+    if name == "voxels":
+        return "x".join(map(str, p["voxel_grid"])) + " voxels"
+    return "the samples of the exact porosity"
+
+
+def _duration(hours: float) -> str:
+    if hours < 1.0:
+        return f"{60 * hours:.0f} min"
+    return f"{hours:.1f} h" if hours < 48 else f"{hours / 24:.0f} days"
+
+
+def describe(p: dict) -> str:
+    """One line: the case's predicted cost, overlap and travel per step."""
+    return (
+        f"case {p['case']} ({p['rpm']:g} rpm): {p['steps']:.3g} steps x "
+        f"{p['particles']:.3g} particles at fill = {p['particle_steps']:.3g} particle-steps "
+        f"(~{_duration(p['hours'])} on {p['mpi_ranks']} rank(s) at "
+        f"{p['particle_steps_per_second']:.2g} per core-second), "
+        f"{p['simulate_memory_mb']:.0f} MB; "
+        f"properties {p['voxels']:.3g} voxels, {p['properties_memory_mb']:.0f} MB, "
+        f"{p['monte_carlo_points']:.3g} Monte Carlo points; overlap up to "
+        f"{p['overlap_over_radius']:.2g} R* ({p['overlap_what']}), travel per step "
+        f"{p['travel_over_skin']:.2g} skin"
+    )
+
+
+def report(config: dict, predictions: list[dict]) -> str:
+    """What snakemake prints at start-up: the ceilings in force and one line per case."""
+    limits = config["limits"]
+    machine = limits["machine"]
+    ceilings = ", ".join(f"{k} {v:g}" for k, v in limits[machine].items())
+    head = (
+        f"Predicted cost of each case run to simulation.max_revolutions (limits.machine: "
+        f"{machine}; ceilings {ceilings}; "
+        f"overlap {limits['max_overlap_over_radius']:g} R*, travel "
+        f"{limits['max_travel_over_skin']:g} skin):"
+    )
+    return "\n".join([head, *(describe(p) for p in predictions)]) + "\n"
