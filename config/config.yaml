@@ -192,6 +192,17 @@ steady_state:
 section:
   end_margin_diameters: 1.0  # AM diameters cut at each end of the filament section
 
+structure:
+  # Partial RDFs from 0.05 to 3 AM diameters (mixing.final_rdfs) in this many bins:
+  # 0.049 AM diameters (0.1 BC diameter) each: the BC-BC contact peak at one BC
+  # diameter spans several bins.
+  rdf_bins: 60
+  # Lacey mixing-index cells, in AM diameters: a cell of 2 AM diameters holds about
+  # 3 AM and 44 BC particles at the formulation's volume fractions and a solid
+  # fraction of 0.55, enough to count both types; much larger cells would average
+  # the side-by-side streams (cases C-E) away.
+  mixing_cell_am_diameters: 2.0
+
 properties:
   voxels_per_bc_diameter: 8
   # Relative residual at which the transport solves stop. Fluxes come from the

@@ -3,7 +3,12 @@
 from pathlib import Path
 
 from cathode_dem import budget
-from cathode_dem.config import ConfigError, validate
+from cathode_dem.config import (
+    ConfigError,
+    mixing_cell_size,
+    section_end_margin,
+    validate,
+)
 from cathode_dem.runplan import PLAN_CONFIG_KEYS
 
 try:

@@ -43,7 +43,7 @@ rule structure:
     """Partial RDFs, mixing index and fill level of the extruder contents per snapshot."""
     input:
         snapshots=rules.simulate.output.snapshots,
-        geometry=rules.geometry.output.geometry,
+        plan=rules.deck.output.plan,
     output:
         structure=f"{RESULTS}/structure/{{case}}.json",
     log:
@@ -54,7 +54,8 @@ rule structure:
         ENV
     params:
         am_diameter=config["materials"]["AM"]["diameter"],
-        rdf_bins=60,
+        mixing_cell=mixing_cell_size(config),
+        rdf_bins=config["structure"]["rdf_bins"],
         seed=config["study"]["seed"],
     script:
         "../workflow/scripts/structure.py"

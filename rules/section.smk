@@ -11,7 +11,6 @@ rule section:
     conda:
         ENV
     params:
-        end_margin=config["section"]["end_margin_diameters"]
-        * config["materials"]["AM"]["diameter"],
+        end_margin=section_end_margin(config),
     script:
         "../workflow/scripts/section.py"

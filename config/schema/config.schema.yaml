@@ -3,7 +3,7 @@ description: Configuration of the extrusion study (SI units). Presets overlay co
 type: object
 additionalProperties: false
 required: [study, cases, sweeps, formulation, materials, contact, cohesion, reductions, geometry,
-           feed, simulation, steady_state, section, properties, limits, figures]
+           feed, simulation, steady_state, section, structure, properties, limits, figures]
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
   nonnegative: {type: number, minimum: 0}
@@ -201,6 +201,13 @@ properties:
     required: [end_margin_diameters]
     properties:
       end_margin_diameters: {$ref: "#/$defs/nonnegative"}
+  structure:
+    type: object
+    additionalProperties: false
+    required: [rdf_bins, mixing_cell_am_diameters]
+    properties:
+      rdf_bins: {type: integer, minimum: 5, maximum: 1000}
+      mixing_cell_am_diameters: {type: number, exclusiveMinimum: 0, maximum: 100}
   properties:
     type: object
     additionalProperties: false

@@ -33,6 +33,14 @@ def _delete(path):
 
 
 CONFIG_MISTAKES = {
+    "too few RDF bins": (
+        _set("structure.rdf_bins", 2),
+        ["structure.rdf_bins", "2", ">= 5"],
+    ),
+    "mixing cell of zero size": (
+        _set("structure.mixing_cell_am_diameters", 0),
+        ["structure.mixing_cell_am_diameters", "0"],
+    ),
     "poisson above 0.5": (
         _set("materials.AM.poisson_ratio", 0.7),
         ["materials.AM.poisson_ratio", "0.7", "<= 0.5"],

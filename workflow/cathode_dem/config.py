@@ -206,7 +206,7 @@ def check_semantics(config: dict, root: Path = ROOT) -> None:
             "for particles to leave",
             root,
         )
-    margin = config["section"]["end_margin_diameters"] * am
+    margin = section_end_margin(config)
     length = config["geometry"]["filament_length_diameters"] * outlet
     if 2.0 * margin >= length:
         raise derived_error(
@@ -442,6 +442,16 @@ def validate(config: dict, root: Path = ROOT) -> list[dict]:
     cases = read_cases(Path(root) / config["cases"], config)
     check_figures(config, [c["case"] for c in cases])
     return cases
+
+
+def section_end_margin(config: dict) -> float:
+    """Length cut at each end of the filament section (m), from ``section.end_margin_diameters``."""
+    return config["section"]["end_margin_diameters"] * config["materials"]["AM"]["diameter"]
+
+
+def mixing_cell_size(config: dict) -> float:
+    """Edge of the Lacey mixing-index cells (m), from ``structure.mixing_cell_am_diameters``."""
+    return config["structure"]["mixing_cell_am_diameters"] * config["materials"]["AM"]["diameter"]
 
 
 def deep_merge(base: dict, overlay: dict) -> dict:

@@ -7,23 +7,22 @@ from cathode_dem.io import read_json, write_json
 
 
 def main(smk):
-    geometry = read_json(smk.input.geometry)
-    scaled = geometry["scaled"]
-    fill_region = {"zlo": scaled["z_outlet"], "zhi": scaled["z_throat_bottom"]}
-    free_volume = geometry["volumes"]["free_volume"]
-    am_d = smk.params.am_diameter
+    # the fill level as the run control measures it: the plan's region and free volume
+    plan = read_json(smk.input.plan)
+    fill_region, free_volume = plan["fill_region"], plan["free_volume"]
+    am_d, cell = smk.params.am_diameter, smk.params.mixing_cell
     series = []
     count = snapshots.snapshot_count(smk.input.snapshots)
     for index in range(count):
         snap = snapshots.read_snapshot(smk.input.snapshots, index)
         snap["index"] = index
-        series.append(mixing.snapshot_metrics(snap, fill_region, free_volume, 2.0 * am_d))
+        series.append(mixing.snapshot_metrics(snap, fill_region, free_volume, cell))
     final = snapshots.read_snapshot(smk.input.snapshots, -1)
     record = {
         "case": smk.wildcards.case,
         "snapshots": series,
         "rdf": mixing.final_rdfs(final, am_d, smk.params.rdf_bins, smk.params.seed),
-        "mixing_cell_size": 2.0 * am_d,
+        "mixing_cell_size": cell,
         "units": {"time": "s", "r": "m", "fill_fraction": "-", "mixing_index": "-"},
     }
     write_json(smk.output.structure, record)
