@@ -1,7 +1,10 @@
 """Atomic file output: a crash never leaves a truncated file that looks complete.
 
 Every writer creates a temporary file in the destination folder and renames it
-onto the final name only after the content is complete and flushed.
+onto the final name only after the content is complete and flushed. The
+temporary file is created with mode 0666 less the umask, like any file a
+program creates, so the results are as readable as the user's umask (or the
+folder's default ACL) says.
 """
 
 from __future__ import annotations
@@ -9,7 +12,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import tempfile
+import secrets
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -22,9 +25,7 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it onto ``path`` on success."""
     final = Path(path)
     final.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".part", dir=final.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
+    tmp_path = _new_file(final)
     try:
         yield tmp_path
         with open(tmp_path, "rb+") as fh:
@@ -33,6 +34,21 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     except BaseException:
         tmp_path.unlink(missing_ok=True)
         raise
+
+
+def _new_file(final: Path) -> Path:
+    """Create an empty, new temporary file beside ``final``, mode 0666 less the umask.
+
+    (``tempfile.mkstemp`` would make it 0600 whatever the umask; the writers open
+    the file in place, so its mode carries over to the final name.)
+    """
+    while True:
+        tmp = final.parent / f".{final.name}.{secrets.token_hex(4)}.part"
+        try:
+            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            return tmp
+        except FileExistsError:
+            continue
 
 
 def _json_default(obj: Any) -> Any:
