@@ -16,7 +16,7 @@ from typing import Any
 import h5py
 import numpy as np
 
-from cathode_dem.io import atomic_path
+from cathode_dem.io import atomic_path, open_hdf5
 from cathode_dem.snapshots import write_particles_vtk
 
 #: Arrays of a particle set, in the order they are stored.
@@ -88,7 +88,7 @@ def write_section_h5(
 
 def read_section_h5(path: str | os.PathLike[str]) -> dict:
     """Read a section file: the arrays, counts and ``cylinder``, ``units``, ``meta`` dicts."""
-    with h5py.File(path, "r") as f:
+    with open_hdf5(path) as f:
         section = {key: f[key][()] for key in PARTICLE_KEYS}
         for key in ("n_input", "n_selected", "n_dropped_margin", "n_dropped"):
             section[key] = int(f.attrs[key])

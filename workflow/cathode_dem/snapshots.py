@@ -16,19 +16,25 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from cathode_dem.io import atomic_path, write_text
+from cathode_dem.io import DamagedFileError, atomic_path, open_hdf5, read_json, write_text
 
 
 def read_dump(path: str | os.PathLike[str]) -> dict[str, np.ndarray | int]:
-    """Parse a LIGGGHTS ``custom`` dump with columns id type x y z vx vy vz radius."""
+    """Parse a LIGGGHTS ``custom`` dump with columns id type x y z vx vy vz radius.
+
+    A dump that is cut off or garbled raises DamagedFileError.
+    """
     with open(path) as fh:
         lines = fh.readlines()
-    step = int(lines[1])
-    n = int(lines[3])
-    header = lines[8].split()[2:]
-    data = np.empty((0, len(header))) if n == 0 else np.loadtxt(lines[9 : 9 + n], ndmin=2)
+    try:
+        step = int(lines[1])
+        n = int(lines[3])
+        header = lines[8].split()[2:]
+        data = np.empty((0, len(header))) if n == 0 else np.loadtxt(lines[9 : 9 + n], ndmin=2)
+    except (IndexError, ValueError) as err:
+        raise DamagedFileError(path, f"not a complete LIGGGHTS dump ({err})") from err
     if data.shape[0] != n:
-        raise ValueError(f"{path}: dump says {n} atoms, found {data.shape[0]} rows")
+        raise DamagedFileError(path, f"dump says {n} atoms, found {data.shape[0]} rows")
     col = {name: i for i, name in enumerate(header)}
     order = np.argsort(data[:, col["id"]], kind="stable") if n else np.arange(0)
     data = data[order]
@@ -58,13 +64,13 @@ def write_snapshots(path: str | os.PathLike[str], snapshots: list[dict], attrs: 
 
 def snapshot_count(path: str | os.PathLike[str]) -> int:
     """Number of snapshots in a store."""
-    with h5py.File(path, "r") as f:
+    with open_hdf5(path) as f:
         return len(f["snapshots"])
 
 
 def read_snapshot(path: str | os.PathLike[str], index: int = -1) -> dict:
     """One snapshot as a dict of arrays plus its attributes (index -1: the last)."""
-    with h5py.File(path, "r") as f:
+    with open_hdf5(path) as f:
         names = sorted(f["snapshots"])
         g = f["snapshots"][names[index]]
         snap = {key: g[key][()] for key in ("id", "type", "x", "v", "radius")}
@@ -125,7 +131,7 @@ def write_walls_vtk(geometry_dir: Path, vtk_dir: Path, screws: dict, snaps: list
     """
     import pyvista as pv
 
-    geometry = json.loads((geometry_dir / "geometry.json").read_text())
+    geometry = read_json(geometry_dir / "geometry.json")
     walls = [
         pv.read(str(geometry_dir / f)) for n, f in geometry["meshes"].items() if n not in screws
     ]
