@@ -22,11 +22,6 @@ wildcard_constraints:
     case="|".join(CASE_NAMES),
 
 
-def figure_cases(figure):
-    """Cases a figure compares, as configured (validated to exist)."""
-    return config["figures"][figure]
-
-
 def study_outputs():
     """Everything the study produces: per-case results, tables, figures and movies.
 

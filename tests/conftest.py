@@ -1,12 +1,13 @@
-"""Shared fixtures: the repository root and the default configuration."""
+"""Shared fixtures: the repository root, the preset configurations and a synthetic study."""
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 import yaml
+from cathode_dem.config import deep_merge
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -15,21 +16,29 @@ def load_config(*overlays: str) -> dict:
     """config/config.yaml with preset overlays merged the way snakemake merges them."""
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     for name in overlays:
-        _merge(config, yaml.safe_load((ROOT / "config" / name).read_text()))
+        config = deep_merge(config, yaml.safe_load((ROOT / "config" / name).read_text()))
     return config
-
-
-def _merge(base: dict, over: dict) -> None:
-    for key, value in over.items():
-        if isinstance(value, dict) and isinstance(base.get(key), dict):
-            _merge(base[key], value)
-        else:
-            base[key] = value
 
 
 @pytest.fixture
 def default_config() -> dict:
-    return copy.deepcopy(load_config())
+    """The default preset (a fresh copy per test)."""
+    return load_config()
+
+
+@pytest.fixture(scope="session")
+def synthetic_study(tmp_path_factory: pytest.TempPathFactory) -> SimpleNamespace:
+    """Every input of the figures stage for the smoke preset's case matrix.
+
+    ``root`` (like ``results/{study}``), ``config`` and ``cases`` (``{name: entry}``);
+    see tests/synthetic_study.py. Written once per session (about 20 s).
+    """
+    from tests.synthetic_study import write_synthetic_study
+
+    config = load_config("smoke.yaml")
+    root = tmp_path_factory.mktemp("synthetic_study")
+    cases = write_synthetic_study(root, config)
+    return SimpleNamespace(root=root, config=config, cases={c["case"]: c for c in cases})
 
 
 @pytest.fixture

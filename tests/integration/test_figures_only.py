@@ -1,5 +1,6 @@
-"""Editing plotting code or the style reruns figure jobs only, and the report builds.
+"""The smoke study's figures: what they read and show, and what reruns them.
 
+Editing plotting code or the style reruns figure jobs only, and the report builds.
 Runs on the smoke study (session fixture ``smoke_study`` in conftest.py).
 """
 
@@ -10,14 +11,30 @@ import time
 from pathlib import Path
 
 import pytest
+from cathode_dem.config import validate
+from cathode_dem.plotting import common, fig3_mixing, fig4_filling, microstructure, targets
+from cathode_dem.plotting.fig3_mixing import render_mixing_figure
+from cathode_dem.plotting.fig4_filling import render_filling_figure
+from cathode_dem.plotting.fig7_coordination import render_coordination_figure
+from cathode_dem.plotting.microstructure import render_microstructure_figure
 from PIL import Image
 
+from tests import figure_checks as fc
+from tests.conftest import load_config
 from tests.integration.conftest import snakemake
 
 pytestmark = pytest.mark.integration
 
 SMOKE = ("--configfile", "config/smoke.yaml")
 RESULTS = Path("results/smoke")
+#: Per-case inputs of each figure rule that compares cases, in the order the rule lists them.
+FIGURE_INPUTS = {
+    "fig3_mixing": ("sim/{}/snapshots.h5", "structure/{}.json"),
+    "fig4_filling": ("sim/{}/snapshots.h5", "structure/{}.json"),
+    "fig5_cohesion": ("section/{}.h5", "properties/{}.json"),
+    "fig6_speed": ("section/{}.h5", "properties/{}.json"),
+    "fig7_coordination": ("properties/{}.json",),
+}
 #: Rules of the figures stage (plus the aggregating rule ``all``).
 FIGURE_RULES = {
     "fig2_geometry",
@@ -54,6 +71,57 @@ def edit(path: Path) -> None:
     """
     with open(path, "a") as fh:
         fh.write(f"\n# edited by test_figures_only at {time.time()}\n")
+
+
+def configured_cases() -> dict[str, list[dict]]:
+    """``{figure: [case entries]}`` of the smoke preset, as rules/figures.smk builds them."""
+    config = load_config("smoke.yaml")
+    by_name = {c["case"]: c for c in validate(config)}
+    return targets.figure_case_lists(config["figures"], by_name)
+
+
+def job_inputs(workdir: Path, *rules: str) -> dict[str, list[str]]:
+    """``{rule: inputs}`` of the jobs ``snakemake -n --forcerun rules`` prints."""
+    out = snakemake(workdir, "-n", "--forcerun", *rules, *SMOKE).stdout
+    jobs = re.findall(r"^rule (\w+):\n\s+input: (.*)$", out, flags=re.MULTILINE)
+    return {rule: inputs.split(", ") for rule, inputs in jobs if rule in rules}
+
+
+def test_figure_jobs_read_the_configured_cases(smoke_study):
+    cases = configured_cases()
+    inputs = job_inputs(smoke_study, *FIGURE_INPUTS)
+    assert set(inputs) == set(FIGURE_INPUTS)
+    for rule, patterns in FIGURE_INPUTS.items():
+        per_case = [f"{RESULTS}/{p.format(c['case'])}" for p in patterns for c in cases[rule]]
+        read = [f for f in inputs[rule] if f.startswith(f"{RESULTS}/") and "geometry" not in f]
+        assert read == per_case, rule
+
+
+def test_smoke_figures_show_the_configured_cases(smoke_study, monkeypatch, tmp_path):
+    """Each figure, rendered from the smoke study's own files, shows its cases' data."""
+    monkeypatch.setattr(common, "SUPERSAMPLE", 1)
+    for module in (fig3_mixing, fig4_filling, microstructure):
+        monkeypatch.setattr(module, "RENDER_SIZE", (300, 300))
+    fc.stamp_renders(monkeypatch)
+    results = smoke_study / RESULTS
+    geometry = results / "geometry" / "geometry.json"
+    names = [c["case"] for c in validate(load_config("smoke.yaml"))]
+    pdf, png = tmp_path / "f.pdf", tmp_path / "f.png"
+    for figure, cases in configured_cases().items():
+        files = [[results / p.format(c["case"]) for c in cases] for p in FIGURE_INPUTS[figure]]
+        if figure == "fig3_mixing":
+            fig = render_mixing_figure(cases, *files, geometry, pdf, png)
+            fc.check_mixing(fig, cases, *files)
+        elif figure == "fig4_filling":
+            fig = render_filling_figure(cases, *files, geometry, pdf, png, all_names=names)
+            fc.check_filling(fig, cases, *files)
+        elif figure in ("fig5_cohesion", "fig6_speed"):
+            fig = render_microstructure_figure(cases, *files, pdf, png, all_names=names)
+            fc.check_microstructure(fig, cases, *files)
+        else:
+            fig = render_coordination_figure(cases, *files, pdf, png, names)
+            fc.check_coordination(fig, cases, *files)
+        fc.assert_saved(pdf, png)
 
 
 def test_smoke_study_is_complete(smoke_study):

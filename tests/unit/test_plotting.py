@@ -1,12 +1,16 @@
-"""The figure modules render from synthetic study outputs: PDF (vector) + 300 dpi PNG."""
+"""The figures show the cases config["figures"] names, with those cases' data.
+
+Rendered from the synthetic study (tests/synthetic_study.py, the smoke preset's
+case matrix): every case there has values of its own, so a panel that shows
+another case's data, or is named after another case, fails its check
+(tests/figure_checks.py); each test also proves that on a swap of two cases.
+"""
 
 from __future__ import annotations
 
-import re
-from pathlib import Path
-
 import numpy as np
 import pytest
+from cathode_dem.config import validate
 from cathode_dem.plotting import common, fig3_mixing, fig4_filling, microstructure, targets
 from cathode_dem.plotting.fig3_mixing import render_mixing_figure
 from cathode_dem.plotting.fig4_filling import render_filling_figure, view_times
@@ -17,11 +21,8 @@ from cathode_dem.plotting.fig7_coordination import (
 from cathode_dem.plotting.microstructure import render_microstructure_figure
 from cathode_dem.plotting.style import TYPE_COLOURS
 from cathode_dem.plotting.sweep import render_sweep_figure
-from cathode_dem.plotting.synthetic import SYNTHETIC_CASES, write_synthetic_study
-from PIL import Image
 
-CASES = {c["case"]: c for c in SYNTHETIC_CASES}
-NAMES = list(CASES)
+from tests import figure_checks as fc
 
 
 @pytest.fixture(autouse=True)
@@ -32,84 +33,87 @@ def small_renders(monkeypatch):
         monkeypatch.setattr(module, "RENDER_SIZE", (300, 300))
 
 
-@pytest.fixture(scope="module")
-def study(tmp_path_factory) -> Path:
-    return write_synthetic_study(tmp_path_factory.mktemp("study"), n_particles=400, n_snapshots=4)
+@pytest.fixture
+def stamped(monkeypatch):
+    fc.stamp_renders(monkeypatch)
 
 
-def files(study: Path, kind: str, names: list[str], ext: str) -> list[Path]:
-    return [study / kind / f"{n}{ext}" for n in names]
+def configured(study, figure: str) -> list[dict]:
+    """The cases the figure's rule passes (rules/figures.smk: FIG_CASES)."""
+    return targets.figure_case_lists(study.config["figures"], study.cases)[figure]
 
 
-def snaps(study: Path, names: list[str]) -> list[Path]:
-    return [study / "sim" / n / "snapshots.h5" for n in names]
+def files(study, pattern: str, cases: list[dict]) -> list:
+    """The rule's per-case inputs, e.g. ``files(study, "section/{}.h5", cases)``."""
+    return [study.root / pattern.format(c["case"]) for c in cases]
 
 
-def assert_figure(pdf: Path, png: Path, vector_only: bool = False) -> None:
-    head = pdf.read_bytes()
-    assert head.startswith(b"%PDF")
-    if vector_only:
-        assert b"/Subtype /Image" not in head
-    with Image.open(png) as im:
-        assert im.info["dpi"] == pytest.approx((300, 300), abs=0.5)
-        assert im.width > 600
-
-
-def test_fig3_mixing(study, tmp_path):
-    names = ["A", "B", "C"]
+def test_fig3_shows_the_configured_feeding_cases(synthetic_study, stamped, tmp_path):
+    study, cases = synthetic_study, configured(synthetic_study, "fig3_mixing")
+    assert len(cases) >= 2
+    snaps = files(study, "sim/{}/snapshots.h5", cases)
+    structures = files(study, "structure/{}.json", cases)
     pdf, png = tmp_path / "f.pdf", tmp_path / "f.png"
-    render_mixing_figure(
-        [CASES[n] for n in names],
-        snaps(study, names),
-        files(study, "structure", names, ".json"),
-        study / "geometry" / "geometry.json",
-        pdf,
-        png,
+    fig = render_mixing_figure(
+        cases, snaps, structures, study.root / "geometry" / "geometry.json", pdf, png
     )
-    assert_figure(pdf, png)
+    fc.assert_saved(pdf, png)
+    fc.check_mixing(fig, cases, snaps, structures)
+    fc.assert_catches_a_swap(fc.check_mixing, fig, cases, snaps, structures)
 
 
-def test_fig4_filling(study, tmp_path):
-    names = ["C", "D"]
+def test_fig4_shows_the_configured_cases_at_common_times(synthetic_study, stamped, tmp_path):
+    study, cases = synthetic_study, configured(synthetic_study, "fig4_filling")
+    assert len(cases) >= 2
+    snaps = files(study, "sim/{}/snapshots.h5", cases)
+    structures = files(study, "structure/{}.json", cases)
     pdf, png = tmp_path / "f.pdf", tmp_path / "f.png"
-    render_filling_figure(
-        [CASES[n] for n in names],
-        snaps(study, names),
-        files(study, "structure", names, ".json"),
-        study / "geometry" / "geometry.json",
+    fig = render_filling_figure(
+        cases,
+        snaps,
+        structures,
+        study.root / "geometry" / "geometry.json",
         pdf,
         png,
-        all_names=NAMES,
+        all_names=list(study.cases),
         n_views=3,
     )
-    assert_figure(pdf, png)
+    fc.assert_saved(pdf, png)
+    assert len(fig.axes) == 1 + 3 * len(cases)
+    fc.check_filling(fig, cases, snaps, structures)
+    fc.assert_catches_a_swap(fc.check_filling, fig, cases, snaps, structures)
 
 
 def test_view_times_are_common_fractions_of_the_shortest_run():
     assert view_times([8.0, 6.0], 3) == pytest.approx([2.0, 4.0, 6.0])
 
 
-def test_microstructure_figure(study, tmp_path):
-    names = ["C", "E"]
+@pytest.mark.parametrize("figure", ["fig5_cohesion", "fig6_speed"])
+def test_microstructure_figures_show_the_configured_cases(
+    synthetic_study, stamped, tmp_path, figure
+):
+    study, cases = synthetic_study, configured(synthetic_study, figure)
+    assert len(cases) >= 2
+    sections = files(study, "section/{}.h5", cases)
+    props = files(study, "properties/{}.json", cases)
     pdf, png = tmp_path / "f.pdf", tmp_path / "f.png"
-    render_microstructure_figure(
-        [CASES[n] for n in names],
-        files(study, "section", names, ".h5"),
-        files(study, "properties", names, ".json"),
-        pdf,
-        png,
-        all_names=NAMES,
+    fig = render_microstructure_figure(
+        cases, sections, props, pdf, png, all_names=list(study.cases), title=figure
     )
-    assert_figure(pdf, png)
+    fc.assert_saved(pdf, png)
+    fc.check_microstructure(fig, cases, sections, props)
+    fc.assert_catches_a_swap(fc.check_microstructure, fig, cases, sections, props)
 
 
-def test_fig7_is_vector(study, tmp_path):
-    names = ["C", "E"]
+def test_fig7_shows_the_configured_distributions(synthetic_study, tmp_path):
+    study, cases = synthetic_study, configured(synthetic_study, "fig7_coordination")
+    assert len(cases) >= 2
+    props = files(study, "properties/{}.json", cases)
     pdf, png = tmp_path / "f.pdf", tmp_path / "f.png"
-    render_coordination_figure(
-        [CASES[n] for n in names], files(study, "properties", names, ".json"), pdf, png, NAMES
-    )
-    assert_figure(pdf, png, vector_only=True)
+    fig = render_coordination_figure(cases, props, pdf, png, list(study.cases))
+    fc.assert_saved(pdf, png, vector_only=True)
+    fc.check_coordination(fig, cases, props)
+    fc.assert_catches_a_swap(fc.check_coordination, fig, cases, props)
 
 
 def test_coordination_distribution_is_normalised():
@@ -123,30 +127,47 @@ def test_coordination_distribution_is_normalised():
 
 
 @pytest.mark.parametrize("parameter", ["rpm", "cohesion"])
-def test_sweep_figure(study, tmp_path, parameter):
-    cases = [CASES["C"], CASES["D"], CASES["E"]]
+def test_sweep_figure_plots_every_property_against_the_parameter(
+    synthetic_study, tmp_path, parameter
+):
+    """Two cases of the matrix that differ in ``parameter`` only, as a sweep of it from C."""
+    study = synthetic_study
+    base = study.cases["C"]
+    others = [
+        c
+        for c in study.cases.values()
+        if c[parameter] != base[parameter]
+        and all(c[k] == base[k] for k in ("feeding", "cohesion", "rpm") if k != parameter)
+    ]
+    assert others
+    cases = [base, *others]
+    props = files(study, "properties/{}.json", cases)
     pdf, png = tmp_path / "f.pdf", tmp_path / "f.png"
-    render_sweep_figure(
-        cases, files(study, "properties", ["C", "D", "E"], ".json"), parameter, pdf, png, base="C"
-    )
-    assert_figure(pdf, png, vector_only=True)
+    fig = render_sweep_figure(cases, props, parameter, pdf, png, base="C")
+    fc.assert_saved(pdf, png, vector_only=True)
+    fc.check_sweep(fig, cases, props, parameter, "C")
+    with pytest.raises(AssertionError):
+        fc.check_sweep(fig, cases, props[::-1], parameter, "C")
 
 
 @pytest.mark.parametrize(
-    "render",
+    "figure, render",
     [
-        lambda pdf, png: render_mixing_figure([], [], [], "unused", pdf, png),
-        lambda pdf, png: render_filling_figure([], [], [], "unused", pdf, png),
-        lambda pdf, png: render_microstructure_figure([], [], [], pdf, png),
-        lambda pdf, png: render_coordination_figure([], [], pdf, png),
+        ("fig3_mixing", lambda pdf, png: render_mixing_figure([], [], [], "unused", pdf, png)),
+        ("fig4_filling", lambda pdf, png: render_filling_figure([], [], [], "unused", pdf, png)),
+        (
+            "Fig. 5",
+            lambda pdf, png: render_microstructure_figure([], [], [], pdf, png, (), "Fig. 5"),
+        ),
+        ("fig7_coordination", lambda pdf, png: render_coordination_figure([], [], pdf, png)),
     ],
 )
-def test_empty_case_list_renders_a_placeholder(tmp_path, render):
+def test_empty_case_list_renders_a_placeholder_that_says_so(tmp_path, figure, render):
     pdf, png = tmp_path / "f.pdf", tmp_path / "f.png"
-    render(pdf, png)
-    assert b"/Subtype /Image" not in pdf.read_bytes()
-    with Image.open(png) as im:
-        assert im.info["dpi"] == pytest.approx((300, 300), abs=0.5)
+    fig = render(pdf, png)
+    fc.assert_saved(pdf, png, vector_only=True)
+    shown = " ".join(fc.texts(fig.axes[0]))
+    assert figure in shown and "No cases configured" in shown
 
 
 def rgb(hex_colour: str) -> np.ndarray:
@@ -177,35 +198,34 @@ def test_crop_together_keeps_one_scale():
     assert ca.shape == cb.shape == (30, 45, 3)
 
 
-def test_case_labels_and_colours_follow_the_case_matrix():
+def test_case_labels_and_colours_follow_the_case_matrix(default_config):
+    names = [c["case"] for c in validate(default_config)]
     assert common.case_label({"case": "C", "description": "side by side"}) == "C: side by side"
     assert common.case_label({"case": "C", "description": ""}) == "C"
-    assert common.case_colour("D", NAMES) == common.case_colour("D", ["D", *NAMES][1:])
-    assert common.case_colour("C", NAMES) != common.case_colour("D", NAMES)
-    assert not {common.case_colour(n, NAMES) for n in NAMES} & set(TYPE_COLOURS.values())
+    assert common.case_colour(names[1], names) == common.case_colour(names[1], names[:3])
+    assert len({common.case_colour(n, names) for n in names}) == len(names)
+    assert not {common.case_colour(n, names) for n in names} & set(TYPE_COLOURS.values())
 
 
-def test_figure_targets_and_sweeps():
-    cases = [
-        CASES["C"],
-        dict(CASES["C"], case="C_rpm100", rpm=100.0, sweep={"base": "C", "parameter": "rpm"}),
-    ]
+def test_figure_targets_and_sweeps(default_config):
+    default_config["sweeps"] = [{"base": "C", "parameter": "rpm", "values": [100]}]
+    cases = validate(default_config)
     sweeps = targets.sweep_groups(cases)
     assert [c["case"] for c in sweeps[("C", "rpm")]] == ["C", "C_rpm100"]
-    out = targets.figure_targets("results/x", ["C", "C_rpm100"], sweeps, movies=False)
+    names = [c["case"] for c in cases]
+    out = targets.figure_targets("results/x", names, sweeps, movies=False)
     assert "results/x/figures/sweep_C_rpm.png" in out
-    assert "results/x/figures/fig7_coordination.pdf" in out
+    assert {f"results/x/figures/{f}.pdf" for f in targets.FIGURE_NAMES} <= set(out)
     assert not any(t.endswith(".gif") for t in out)
-    with_movies = targets.figure_targets("results/x", ["C"], {}, movies=True)
-    assert {"results/x/movies/C_filling.gif", "results/x/movies/C_trajectory.gif"} <= set(
+    with_movies = targets.figure_targets("results/x", names, {}, movies=True)
+    assert {f"results/x/movies/{n}_{m}.gif" for n in names for m in targets.MOVIES} <= set(
         with_movies
     )
 
 
-def test_figure_case_lists_leave_out_unknown_cases(capsys):
-    lists = targets.figure_case_lists({"fig3_mixing": ["A", "Z"], "movies": True}, CASES)
-    assert [c["case"] for c in lists["fig3_mixing"]] == ["A"]
-    assert "movies" not in lists
-    assert re.search(
-        r"figures\.fig3_mixing: case\(s\) Z not in the case matrix", capsys.readouterr().err
-    )
+def test_figure_case_lists_are_the_configured_cases_in_order(default_config):
+    by_name = {c["case"]: c for c in validate(default_config)}
+    lists = targets.figure_case_lists(default_config["figures"], by_name)
+    expected = {f: v for f, v in default_config["figures"].items() if isinstance(v, list)}
+    assert {f: [c["case"] for c in cases] for f, cases in lists.items()} == expected
+    assert all(c is by_name[c["case"]] for cases in lists.values() for c in cases)

@@ -481,11 +481,15 @@ def bar_panel(
 
 def placeholder_figure(
     pdf: str | os.PathLike[str], png: str | os.PathLike[str], title: str, message: str
-) -> None:
-    """A small figure that states why a figure has nothing to show (so the target exists)."""
+) -> plt.Figure:
+    """A small figure that states why a figure has nothing to show (so the target exists).
+
+    Returns the saved figure (closed).
+    """
     use_style()
     fig, ax = plt.subplots(figsize=(SINGLE_COLUMN, 1.2))
     ax.set_axis_off()
     ax.text(0.5, 0.65, title, ha="center", va="center", fontweight="bold", transform=ax.transAxes)
     ax.text(0.5, 0.3, textwrap.fill(message, 60), ha="center", va="center", transform=ax.transAxes)
     save_figure(fig, pdf, png)
+    return fig

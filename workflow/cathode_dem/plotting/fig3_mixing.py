@@ -28,13 +28,15 @@ def render_mixing_figure(
     geometry_json: PathLike,
     pdf: PathLike,
     png: PathLike,
-) -> None:
-    """One column per case: the extruder contents above, their partial RDFs below."""
+) -> plt.Figure:
+    """One column per case: the extruder contents above, their partial RDFs below.
+
+    Returns the saved figure (closed; its axes, texts and data stay readable).
+    """
     if not cases:
-        common.placeholder_figure(
+        return common.placeholder_figure(
             pdf, png, "Fig. 3: mixing", "No cases configured (figures.fig3_mixing is empty)."
         )
-        return
     use_style()
     scene = common.load_scene(geometry_json)
     view = common.extruder_view(scene)
@@ -102,3 +104,4 @@ def render_mixing_figure(
         ax.set_ylim(0, ymax)
     fig.legend(handles=common.type_legend_handles(), loc="outside upper center", ncols=2)
     save_figure(fig, Path(pdf), Path(png))
+    return fig

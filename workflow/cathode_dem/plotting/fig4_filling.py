@@ -39,13 +39,15 @@ def render_filling_figure(
     png: PathLike,
     all_names: Sequence[str] = (),
     n_views: int = 4,
-) -> None:
-    """Rows of 3D views (one row per case) and, at the right, fill fraction against time."""
+) -> plt.Figure:
+    """Rows of 3D views (one row per case) and, at the right, fill fraction against time.
+
+    Returns the saved figure (closed; its axes, texts and data stay readable).
+    """
     if not cases:
-        common.placeholder_figure(
+        return common.placeholder_figure(
             pdf, png, "Fig. 4: filling", "No cases configured (figures.fig4_filling is empty)."
         )
-        return
     use_style()
     scene = common.load_scene(geometry_json)
     view = common.extruder_view(scene)
@@ -138,3 +140,4 @@ def render_filling_figure(
     common.panel_letter(curve_ax, next(letters))
     fig.legend(handles=common.type_legend_handles(), loc="outside upper center", ncols=2)
     save_figure(fig, Path(pdf), Path(png))
+    return fig

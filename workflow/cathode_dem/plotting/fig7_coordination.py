@@ -33,16 +33,18 @@ def render_coordination_figure(
     pdf: PathLike,
     png: PathLike,
     all_names: Sequence[str] = (),
-) -> None:
-    """Grouped bars of the BC-BC coordination-number distribution, dashed lines at the means."""
+) -> plt.Figure:
+    """Grouped bars of the BC-BC coordination-number distribution, dashed lines at the means.
+
+    Returns the saved figure (closed; its axes, texts and data stay readable).
+    """
     if not cases:
-        common.placeholder_figure(
+        return common.placeholder_figure(
             pdf,
             png,
             "Fig. 7: BC-BC coordination",
             "No cases configured (figures.fig7_coordination is empty).",
         )
-        return
     use_style()
     names = list(all_names) or [c["case"] for c in cases]
     fig, ax = plt.subplots(figsize=(SINGLE_COLUMN, 2.4 + 0.3 * len(cases)), layout="constrained")
@@ -77,3 +79,4 @@ def render_coordination_figure(
     ax.set_ylim(bottom=0)
     fig.legend(loc="outside upper center", ncols=1)
     save_figure(fig, Path(pdf), Path(png))
+    return fig

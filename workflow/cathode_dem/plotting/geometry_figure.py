@@ -123,8 +123,11 @@ def _table(ax: plt.Axes, geo: dict) -> None:
 
 def render_geometry_figure(
     geometry_dir: Path, pdf: Path, png: Path, am_diameter: float, bc_diameter: float
-) -> None:
-    """Fig. 2 from geometry.json and the STL meshes in ``geometry_dir``, saved as PDF and PNG."""
+) -> plt.Figure:
+    """Fig. 2 from geometry.json and the STL meshes in ``geometry_dir``, saved as PDF and PNG.
+
+    Returns the saved figure (closed; its axes, texts and data stay readable).
+    """
     geometry_dir = Path(geometry_dir)
     geo = read_json(geometry_dir / "geometry.json")
     use_style()
@@ -191,3 +194,4 @@ def render_geometry_figure(
     _table(ax_t, geo)
     ax_t.set_title("(c) Scaled dimensions", loc="left")
     save_figure(fig, pdf, png)
+    return fig

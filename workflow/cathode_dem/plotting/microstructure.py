@@ -39,11 +39,13 @@ def render_microstructure_figure(
     png: PathLike,
     all_names: Sequence[str] = (),
     title: str = "filament microstructure",
-) -> None:
-    """3D views of the sections (one row per case) and a 2 x 2 block of property bars."""
+) -> plt.Figure:
+    """3D views of the sections (one row per case) and a 2 x 2 block of property bars.
+
+    Returns the saved figure (closed; its axes, texts and data stay readable).
+    """
     if not cases:
-        common.placeholder_figure(pdf, png, title, "No cases configured for this figure.")
-        return
+        return common.placeholder_figure(pdf, png, title, "No cases configured for this figure.")
     use_style()
     names = list(all_names) or [c["case"] for c in cases]
     n = len(cases)
@@ -96,3 +98,4 @@ def render_microstructure_figure(
         common.panel_letter(ax, next(letters))
     fig.legend(handles=common.type_legend_handles(), loc="outside upper left", ncols=2)
     save_figure(fig, Path(pdf), Path(png))
+    return fig

@@ -35,8 +35,11 @@ def render_sweep_figure(
     pdf: PathLike,
     png: PathLike,
     base: str | None = None,
-) -> None:
-    """2 x 3 panels, one property each, against ``parameter``; the base case is marked."""
+) -> plt.Figure:
+    """2 x 3 panels, one property each, against ``parameter``; the base case is marked.
+
+    Returns the saved figure (closed; its axes, texts and data stay readable).
+    """
     use_style()
     rows = sorted(
         zip(cases, [read_json(p) for p in properties], strict=True),
@@ -72,3 +75,4 @@ def render_sweep_figure(
         axes.flat[0].legend(loc="best")
     fig.suptitle(f"Sweep of {parameter} from case {base}" if base else f"Sweep of {parameter}")
     save_figure(fig, Path(pdf), Path(png))
+    return fig

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Sequence
 
 PLOTTING = "workflow/cathode_dem/plotting"
@@ -26,19 +25,15 @@ def plot_code(*modules: str) -> list[str]:
 
 
 def figure_case_lists(figures: dict, case_by_name: dict[str, dict]) -> dict[str, list[dict]]:
-    """``{figure: [case entries]}``; names missing from the case matrix are left out, said so."""
-    out = {}
-    for figure, names in figures.items():
-        if not isinstance(names, list):
-            continue
-        missing = [n for n in names if n not in case_by_name]
-        if missing:
-            sys.stderr.write(
-                f"figures.{figure}: case(s) {', '.join(missing)} not in the case matrix; "
-                "the figure leaves them out\n"
-            )
-        out[figure] = [case_by_name[n] for n in names if n in case_by_name]
-    return out
+    """``{figure: [case entries]}`` of the figures that compare cases (``config["figures"]``).
+
+    The names are those ``config.check_figures`` accepted: every one is in the case matrix.
+    """
+    return {
+        figure: [case_by_name[name] for name in names]
+        for figure, names in figures.items()
+        if isinstance(names, list)
+    }
 
 
 def sweep_groups(cases: Sequence[dict]) -> dict[tuple[str, str], list[dict]]:
