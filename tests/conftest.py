@@ -45,7 +45,7 @@ def synthetic_study(tmp_path_factory: pytest.TempPathFactory) -> SimpleNamespace
 def reduced_materials(default_config):
     """The default config's materials (low cohesion) under reductions given as keywords.
 
-    Unnamed reductions are the study's (E/1000, nothing else scaled).
+    Unnamed reductions are the study's (E/1000, nothing else scaled); gravity is the preset's.
     """
     from cathode_dem import materials as mat
 
@@ -53,7 +53,7 @@ def reduced_materials(default_config):
         default_config["formulation"]["components"], default_config["formulation"]["am_components"]
     )
     study = {
-        "stiffness_divisor": 1000.0,
+        "stiffness_divisor": mat.STUDY_STIFFNESS_DIVISOR,
         "density_factor": 1.0,
         "gravity_factor": 1.0,
         "cohesion_exponent": 1.0,
@@ -66,7 +66,41 @@ def reduced_materials(default_config):
             f,
             default_config["cohesion"]["low"],
             study | reductions,
-            9.81,
+            default_config["simulation"]["gravity"],
         )
 
     return reduce
+
+
+@pytest.fixture
+def plan_geometry() -> dict:
+    """A small geometry.json for run plans and decks (no meshes behind it)."""
+    return {
+        "outlet_diameter": 60e-6,
+        "keep_length_fraction": 0.5,
+        "meshes": {"barrel": "barrel.stl", "screw_left": "screw_left.stl", "screw_right": "s.stl"},
+        "screws": {
+            "screw_left": {"origin": [-5e-5, 0, 0], "axis": [0.1, 0, 0.995], "sense": 1},
+            "screw_right": {"origin": [5e-5, 0, 0], "axis": [-0.1, 0, 0.995], "sense": -1},
+        },
+        "inlets": {
+            "premix": {"block": [-1e-4, 1e-4, -5e-5, 5e-5, 3e-4, 4e-4]},
+            "am": {"block": [-1e-4, -1e-5, -5e-5, 5e-5, 3e-4, 4e-4]},
+            "bc": {"block": [1e-5, 1e-4, -5e-5, 5e-5, 3e-4, 4e-4]},
+        },
+        "box": [-2e-4, 2e-4, -2e-4, 2e-4, -4e-4, 5e-4],
+        "volumes": {"free_volume": 2e-11},
+        "scaled": {
+            "screw_tip_diameter_cut": 2e-4,
+            "screw_root_diameter_cut": 1e-4,
+            "channel_depth_cut": 5e-5,
+            "pitch_cut": 2.5e-4,
+            "flight_width_feed": 4.8e-5,
+            "pitch_feed": 4.8e-4,
+            "z_outlet": 0.0,
+            "z_throat_bottom": 3e-4,
+            "z_die_top": 1.8e-4,
+            "z_filament_end": -1.8e-4,
+        },
+        "filament": {"origin": [0, 0, 0], "axis": [0, 0, -1], "radius": 3e-5, "length": 1.8e-4},
+    }

@@ -6,45 +6,15 @@ import pytest
 from cathode_dem import deck, runplan
 from cathode_dem.runplan import feed_schedule
 
-GEOMETRY = {
-    "outlet_diameter": 60e-6,
-    "keep_length_fraction": 0.5,
-    "meshes": {"barrel": "barrel.stl", "screw_left": "screw_left.stl", "screw_right": "s.stl"},
-    "screws": {
-        "screw_left": {"origin": [-5e-5, 0, 0], "axis": [0.1, 0, 0.995], "sense": 1},
-        "screw_right": {"origin": [5e-5, 0, 0], "axis": [-0.1, 0, 0.995], "sense": -1},
-    },
-    "inlets": {
-        "premix": {"block": [-1e-4, 1e-4, -5e-5, 5e-5, 3e-4, 4e-4]},
-        "am": {"block": [-1e-4, -1e-5, -5e-5, 5e-5, 3e-4, 4e-4]},
-        "bc": {"block": [1e-5, 1e-4, -5e-5, 5e-5, 3e-4, 4e-4]},
-    },
-    "box": [-2e-4, 2e-4, -2e-4, 2e-4, -4e-4, 5e-4],
-    "volumes": {"free_volume": 2e-11},
-    "scaled": {
-        "screw_tip_diameter_cut": 2e-4,
-        "screw_root_diameter_cut": 1e-4,
-        "channel_depth_cut": 5e-5,
-        "pitch_cut": 2.5e-4,
-        "flight_width_feed": 4.8e-5,
-        "pitch_feed": 4.8e-4,
-        "z_outlet": 0.0,
-        "z_throat_bottom": 3e-4,
-        "z_die_top": 1.8e-4,
-        "z_filament_end": -1.8e-4,
-    },
-    "filament": {"origin": [0, 0, 0], "axis": [0, 0, -1], "radius": 3e-5, "length": 1.8e-4},
-}
 
-
-def _plan(config, feeding, rpm=500.0, cohesion="low"):
+def _plan(config, geometry, feeding, rpm=500.0, cohesion="low"):
     case = {"case": "X", "feeding": feeding, "cohesion": cohesion, "rpm": rpm}
-    return runplan.build_plan(config, case, GEOMETRY)
+    return runplan.build_plan(config, case, geometry)
 
 
 @pytest.mark.parametrize("feeding", runplan.FEEDING_STRATEGIES)
-def test_feed_delivers_the_formulation(default_config, feeding):
-    plan = _plan(default_config, feeding)
+def test_feed_delivers_the_formulation(default_config, feeding, plan_geometry):
+    plan = _plan(default_config, plan_geometry, feeding)
     feed = plan["feed"]
     phi = plan["formulation"]["am_volume_fraction"]
     dens = plan["materials"]["density"]
@@ -62,9 +32,10 @@ def test_feed_delivers_the_formulation(default_config, feeding):
     inlets = (
         {"AM": "am", "BC": "bc"} if feeding == "side_by_side" else {"AM": "premix", "BC": "premix"}
     )
-    height = default_config["feed"]["inlet_height_am_diameters"] * 10e-6
+    am_diameter = default_config["materials"]["AM"]["diameter"]
+    height = default_config["feed"]["inlet_height_am_diameters"] * am_diameter
     for ptype, inlet in inlets.items():
-        block = GEOMETRY["inlets"][inlet]["block"]
+        block = plan_geometry["inlets"][inlet]["block"]
         # the inlet's footprint and base, cut to the configured height
         assert feed[ptype]["block"][:5] == block[:5]
         assert feed[ptype]["block"][5] == pytest.approx(min(block[5], block[4] + height))
@@ -79,9 +50,10 @@ def test_sequential_feeds_bc_first_then_am():
     assert feed_schedule("premix", 3, 10, 0.35) == (1, 1)
 
 
-def test_time_step_is_fraction_of_rayleigh_time(default_config):
-    plan = _plan(default_config, "premix")
-    assert plan["dt"] / plan["rayleigh_time"] == pytest.approx(0.2)
+def test_time_step_is_fraction_of_rayleigh_time(default_config, plan_geometry):
+    plan = _plan(default_config, plan_geometry, "premix")
+    fraction = default_config["simulation"]["rayleigh_fraction"]
+    assert plan["dt"] / plan["rayleigh_time"] == pytest.approx(fraction)
     assert plan["rayleigh_limiting_type"] == "AM"
     assert plan["segment_steps"] % plan["thermo_every"] == 0
     assert plan["screws"]["screw_left"]["period"] == pytest.approx(60 / 500)
@@ -90,8 +62,8 @@ def test_time_step_is_fraction_of_rayleigh_time(default_config):
 
 
 @pytest.mark.parametrize("feeding", runplan.FEEDING_STRATEGIES)
-def test_deck_contains_the_study_model(default_config, feeding):
-    plan = _plan(default_config, feeding)
+def test_deck_contains_the_study_model(default_config, feeding, plan_geometry):
+    plan = _plan(default_config, plan_geometry, feeding)
     text = deck.render_deck(plan)
     model = "model hertz tangential history cohesion sjkr rolling_friction cdt"
     assert f"pair_style gran {model}" in text
@@ -117,8 +89,8 @@ def test_deck_contains_the_study_model(default_config, feeding):
     assert "massflow/mesh" in text and "delete_atoms yes" in text
 
 
-def test_deck_matrices_are_symmetric_and_scaled(default_config):
-    plan = _plan(default_config, "premix", cohesion="high")
+def test_deck_matrices_are_symmetric_and_scaled(default_config, plan_geometry):
+    plan = _plan(default_config, plan_geometry, "premix", cohesion="high")
     line = next(ln for ln in deck.render_deck(plan).splitlines() if "cohesionEnergyDensity" in ln)
     values = [float(v) for v in line.split()[7:]]
     matrix = [values[0:3], values[3:6], values[6:9]]
@@ -128,19 +100,19 @@ def test_deck_matrices_are_symmetric_and_scaled(default_config):
     assert matrix[1][1] == pytest.approx(default_config["cohesion"]["high"]["BC-BC"] * scale)
 
 
-def test_reductions_are_reported(default_config):
-    groups = _plan(default_config, "premix")["reductions"]
+def test_reductions_are_reported(default_config, plan_geometry):
+    groups = _plan(default_config, plan_geometry, "premix")["reductions"]
     assert groups["stiffness_divisor"] == default_config["reductions"]["stiffness_divisor"]
     bcbc = groups["dimensionless_groups"]["BC-BC"]
     assert 0 < bcbc["cohesion_number_ced_over_estar"] < 1
     assert math.isfinite(bcbc["inertial_stress_over_estar"])
 
 
-def test_prefill_plug_fits_die_and_filament(default_config):
-    plan = _plan(default_config, "side_by_side")
+def test_prefill_plug_fits_die_and_filament(default_config, plan_geometry):
+    plan = _plan(default_config, plan_geometry, "side_by_side")
     cyl = plan["prefill"]["cylinder"]
-    assert cyl["radius"] < GEOMETRY["filament"]["radius"]
-    assert GEOMETRY["scaled"]["z_filament_end"] < cyl["zlo"] < cyl["zhi"]
+    assert cyl["radius"] < plan_geometry["filament"]["radius"]
+    assert plan_geometry["scaled"]["z_filament_end"] < cyl["zlo"] < cyl["zhi"]
     phi = plan["prefill"]["volume_fraction"]
     assert phi["AM"] / (phi["AM"] + phi["BC"]) == pytest.approx(
         plan["formulation"]["am_volume_fraction"]
@@ -148,12 +120,14 @@ def test_prefill_plug_fits_die_and_filament(default_config):
     text = deck.render_deck(plan)
     assert text.count("insert/pack") == 2 and "region prefill cylinder z" in text
     default_config["feed"]["prefill"]["region"] = "none"
-    assert "insert/pack" not in deck.render_deck(_plan(default_config, "premix"))
+    assert "insert/pack" not in deck.render_deck(_plan(default_config, plan_geometry, "premix"))
 
 
 @pytest.mark.parametrize("rpm", [500, 50])
-def test_segments_cover_the_revolution_limit_without_an_extra_one(default_config, rpm):
-    plan = _plan(default_config, "premix", rpm=rpm)
+def test_segments_cover_the_revolution_limit_without_an_extra_one(
+    default_config, rpm, plan_geometry
+):
+    plan = _plan(default_config, plan_geometry, "premix", rpm=rpm)
     sim = default_config["simulation"]
     assert plan["segment_time"] == pytest.approx(plan["segment_steps"] * plan["dt"])
     assert plan["max_segments"] == round(sim["max_revolutions"] / sim["segment_revolutions"])
@@ -162,17 +136,19 @@ def test_segments_cover_the_revolution_limit_without_an_extra_one(default_config
 
 
 @pytest.mark.parametrize("feeding", runplan.FEEDING_STRATEGIES)
-def test_flood_feed_offers_the_screws_capacity_and_metered_the_fill_time(default_config, feeding):
-    plan = _plan(default_config, feeding)
-    cap = runplan.conveying_capacity(GEOMETRY["scaled"], 500.0)
+def test_flood_feed_offers_the_screws_capacity_and_metered_the_fill_time(
+    default_config, feeding, plan_geometry
+):
+    plan = _plan(default_config, plan_geometry, feeding)
+    cap = runplan.conveying_capacity(plan_geometry["scaled"], 500.0)
     assert plan["conveying_capacity"] == pytest.approx(cap)
-    assert cap == pytest.approx(runplan.conveying_capacity(GEOMETRY["scaled"], 50.0) * 10)
+    assert cap == pytest.approx(runplan.conveying_capacity(plan_geometry["scaled"], 50.0) * 10)
     feed = default_config["feed"]
     assert plan["feed_solid_rate"] == pytest.approx(
         feed["flood_factor"] * feed["packing_fraction"] * cap
     )
     feed.update(mode="metered", fill_time=2.0)
-    plan = _plan(default_config, feeding)
+    plan = _plan(default_config, plan_geometry, feeding)
     assert plan["feed_solid_rate"] == pytest.approx(
-        feed["packing_fraction"] * GEOMETRY["volumes"]["free_volume"] / 2.0
+        feed["packing_fraction"] * plan_geometry["volumes"]["free_volume"] / 2.0
     )

@@ -28,10 +28,18 @@ from scipy.spatial import cKDTree
 from tests.conftest import load_config
 
 ROOT = Path(__file__).resolve().parents[2]
-LAB_FILE = ROOT / "resources" / "extruder_lab.yaml"
-TARGET = 60e-6
-MIN_CLEARANCE = 2e-6
-AM_DIAMETER = 10e-6
+#: The default preset: outlet, clearance and lab file of its geometry, its particle sizes.
+CONFIG = load_config()
+LAB_FILE = ROOT / CONFIG["geometry"]["lab_parameters"]
+TARGET = CONFIG["geometry"]["outlet_diameter"]
+MIN_CLEARANCE = CONFIG["geometry"]["min_clearance"]
+FILAMENT_DIAMETERS = CONFIG["geometry"]["filament_length_diameters"]
+AM_DIAMETER = CONFIG["materials"]["AM"]["diameter"]
+BC_DIAMETER = CONFIG["materials"]["BC"]["diameter"]
+#: The smoke preset's geometry, the base of the variants built in single tests.
+SMOKE = load_config("smoke.yaml")["geometry"]
+#: A longer modelled screw than any preset's, for the module's reference build.
+KEEP = 0.25
 #: Powder rests on a face flatter than this from the horizontal (above any angle of
 #: repose of the fed powders); the screw's top end must be steeper.
 REPOSE_LIMIT_DEG = 60.0
@@ -52,7 +60,7 @@ def lab() -> dict:
 def built(lab: dict, tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, Path]:
     out = tmp_path_factory.mktemp("geometry")
     geo = build_geometry(
-        lab, TARGET, 0.25, 5.0, {}, MIN_CLEARANCE, out, clearance_angle_step_deg=15.0
+        lab, TARGET, KEEP, FILAMENT_DIAMETERS, {}, MIN_CLEARANCE, out, clearance_angle_step_deg=15.0
     )
     return geo, out
 
@@ -60,11 +68,11 @@ def built(lab: dict, tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, Pa
 def _build(lab: dict, tmp_path: Path, **changes) -> dict:
     args = dict(
         lab=lab,
-        outlet_diameter=TARGET,
-        keep_length_fraction=0.1,
-        filament_length_diameters=3.0,
-        resolution={},
-        min_clearance=MIN_CLEARANCE,
+        outlet_diameter=SMOKE["outlet_diameter"],
+        keep_length_fraction=SMOKE["keep_length_fraction"],
+        filament_length_diameters=SMOKE["filament_length_diameters"],
+        resolution=SMOKE["resolution"],
+        min_clearance=SMOKE["min_clearance"],
         outdir=tmp_path,
         clearance_angle_step_deg=60.0,
     )
@@ -132,12 +140,13 @@ def test_geometry_json_contract(built: tuple[dict, Path]) -> None:
     assert geo["filament"]["axis"] == [0.0, 0.0, -1.0]
     assert geo["filament"]["origin"] == [0.0, 0.0, 0.0]
     assert geo["filament"]["radius"] == pytest.approx(TARGET / 2)
-    assert geo["filament"]["length"] == pytest.approx(5 * TARGET)
+    assert geo["filament"]["length"] == pytest.approx(FILAMENT_DIAMETERS * TARGET)
     outlet = read_stl(out / geo["outlet_face"])
     tri = outlet.vertices[outlet.faces]
     normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    assert np.all(normals[:, 2] < 0) and np.allclose(tri[:, :, 2], -5 * TARGET)
-    assert geo["keep_length_fraction"] == 0.25
+    assert np.all(normals[:, 2] < 0)
+    assert np.allclose(tri[:, :, 2], -FILAMENT_DIAMETERS * TARGET)
+    assert geo["keep_length_fraction"] == KEEP  # read back by the reduction report
 
 
 def test_every_mesh_inside_box_with_margin(built: tuple[dict, Path]) -> None:
@@ -189,7 +198,6 @@ def test_inlet_blocks_inside_throat_with_clearance(built: tuple[dict, Path]) -> 
     am, bc, premix = (inlets[k]["block"] for k in ("am", "bc", "premix"))
     assert am[1] < 0 < bc[0]  # side by side, one over each screw
     assert premix[0] < am[0] + 1e-12 and premix[1] > bc[1] - 1e-12
-    assert geo["feeding_strategies"]["side_by_side"] == ["am", "bc"]
 
 
 def test_clearances_hold_at_every_checked_angle(built: tuple[dict, Path]) -> None:
@@ -256,7 +264,8 @@ def test_volumes_are_physical(built: tuple[dict, Path]) -> None:
     cone = math.pi / 3 * (s["top_cone_base_diameter"] / 2) ** 2 * s["top_cone_height"]
     faceted = n / (2 * math.pi) * math.sin(2 * math.pi / n)
     assert vol["screw_volume_in_throat"] == pytest.approx(2 * faceted * cone, rel=0.01)
-    assert vol["filament_volume"] == pytest.approx(math.pi * (TARGET / 2) ** 2 * 5 * TARGET)
+    length = FILAMENT_DIAMETERS * TARGET
+    assert vol["filament_volume"] == pytest.approx(math.pi * (TARGET / 2) ** 2 * length)
 
 
 def test_default_resolution_gives_a_few_thousand_triangles(built: tuple[dict, Path]) -> None:
@@ -273,9 +282,9 @@ def test_resolution_and_keep_length_fraction(
     coarse = _build(
         lab, tmp_path / "coarse", resolution={"segments_per_turn": 12, "barrel_segments": 24}
     )
-    assert short["keep_length_fraction"] == 0.1
+    assert short["keep_length_fraction"] == SMOKE["keep_length_fraction"] < KEEP
     assert short["scaled"]["screw_length_modelled"] == pytest.approx(
-        0.1 * short["scaled"]["screw_length"]
+        SMOKE["keep_length_fraction"] * short["scaled"]["screw_length"]
     )
     assert short["scaled"]["z_throat_bottom"] < geo["scaled"]["z_throat_bottom"]
     assert short["volumes"]["free_volume"] < geo["volumes"]["free_volume"]
@@ -380,7 +389,7 @@ def test_top_cone_inside_the_cut_length(
     lab: dict, built: tuple[dict, Path], tmp_path: Path
 ) -> None:
     """top_cone_max_rise = 0: the apex on the cut plane, the inlet blocks one margin above."""
-    geo = _build(lab, tmp_path, keep_length_fraction=0.25, top_cone_max_rise=0.0)
+    geo = _build(lab, tmp_path, keep_length_fraction=KEEP, top_cone_max_rise=0.0)
     _assert_screw_tops_shed_powder(geo, tmp_path)
     sc, standing = geo["scaled"], built[0]["scaled"]
     assert sc["z_screw_top"] == pytest.approx(sc["z_throat_bottom"])
@@ -448,16 +457,32 @@ def test_rejects_screws_wider_than_the_gap(lab: dict, tmp_path: Path) -> None:
         _build(wide, tmp_path, clearance_angle_step_deg=10.0)
 
 
-def test_fig2_renders_a_non_blank_png(built: tuple[dict, Path], tmp_path: Path) -> None:
+def test_fig2_shows_this_geometry_and_the_preset_particles(
+    built: tuple[dict, Path], tmp_path: Path
+) -> None:
     from cathode_dem.plotting.geometry_figure import render_geometry_figure
     from matplotlib.image import imread
 
-    _, out = built
+    geo, out = built
     pdf, png = tmp_path / "fig2.pdf", tmp_path / "fig2.png"
-    render_geometry_figure(out, pdf, png, AM_DIAMETER, 5e-6)
+    fig = render_geometry_figure(out, pdf, png, AM_DIAMETER, BC_DIAMETER)
     image = imread(png)[..., :3]
     assert pdf.stat().st_size > 10_000
     assert image.shape[0] > 500 and image.shape[1] > 1000
     assert image.std() > 0.05  # not blank
     dark = (image.mean(axis=2) < 0.4).mean()
     assert 0.005 < dark < 0.5  # screws and text drawn, not a black frame
+    # the particles at the preset's sizes, the dimensions of this geometry.json
+    shown = [t.get_text() for ax in fig.axes for t in ax.texts]
+    for name, diameter in (("AM", AM_DIAMETER), ("BC", BC_DIAMETER)):
+        assert f"{name} {diameter * 1e6:g} µm" in shown
+    cells = fig.axes[-1].tables[0].get_celld()
+    table = {cells[r, 0].get_text().get_text(): cells[r, 1].get_text().get_text() for r, _ in cells}
+    sc = geo["scaled"]
+    assert table["Outlet = filament diameter"] == f"{TARGET * 1e6:.4g}"
+    assert table["Filament length"] == f"{FILAMENT_DIAMETERS * TARGET * 1e6:.4g}"
+    assert table["Screw length modelled / full"] == (
+        f"{sc['screw_length_modelled'] * 1e6:.4g} / {sc['screw_length'] * 1e6:.4g}"
+    )
+    assert table["Free volume (m³)"] == f"{geo['volumes']['free_volume']:.3g}"
+    assert table["Wall triangles"] == str(sc["triangles_total"])

@@ -49,7 +49,7 @@ def test_bond_number_is_the_pull_off_force_over_the_lighter_weight(reduced_mater
         sim.e_star("AM", "BC"),
         mat.reduced_radius(r_am, r_bc),
     )
-    weight = mat.sphere_mass(sim.density["BC"], r_bc) * 9.81
+    weight = mat.sphere_mass(sim.density["BC"], r_bc) * sim.gravity
     assert g["bond_number_pull_off_over_weight"] == pytest.approx(force / weight)
     # no cohesion between AM particles: no Bond number to speak of
     assert _groups(sim, ("AM", "AM"))["bond_number_pull_off_over_weight"] == 0.0

@@ -7,8 +7,6 @@ import pytest
 from cathode_dem import deck, runplan
 from cathode_dem.config import ConfigError, validate
 
-from tests.unit.test_deck import GEOMETRY
-
 HOSTILE = ["C; rm -rf ~", "$(touch /tmp/x)", "`id`", "a\nshell echo owned", "../../etc", "C|cat"]
 TOKEN = re.compile(
     r"^(==|\*|count\([a-z]+\)|[A-Za-z_][A-Za-z0-9_/\[\]\.]*|[-+]?\d[\d.eE+-]*|\$\{[a-z_]+\}|&|\"|'|#.*)$"
@@ -35,9 +33,9 @@ def test_hostile_values_are_rejected(default_config, path, value):
         validate(cfg)
 
 
-def test_every_deck_token_is_a_keyword_number_or_fixed_name(default_config):
+def test_every_deck_token_is_a_keyword_number_or_fixed_name(default_config, plan_geometry):
     for case in validate(default_config):
-        text = deck.render_deck(runplan.build_plan(default_config, case, GEOMETRY))
+        text = deck.render_deck(runplan.build_plan(default_config, case, plan_geometry))
         for line in text.splitlines():
             if line.startswith("#"):
                 assert "\n" not in line
@@ -46,8 +44,8 @@ def test_every_deck_token_is_a_keyword_number_or_fixed_name(default_config):
                 assert TOKEN.match(token), f"unexpected token {token!r} in: {line}"
 
 
-def test_numbers_reach_the_deck_only_as_numbers(default_config):
-    plan = runplan.build_plan(default_config, validate(default_config)[0], GEOMETRY)
+def test_numbers_reach_the_deck_only_as_numbers(default_config, plan_geometry):
+    plan = runplan.build_plan(default_config, validate(default_config)[0], plan_geometry)
     plan["dt"] = "1e-7\nshell rm -rf /"
     with pytest.raises(ValueError):
         deck.render_deck(plan)

@@ -11,9 +11,9 @@ def test_formulation_matches_the_study_table(default_config):
     f = mat.formulation_from_components(
         default_config["formulation"]["components"], default_config["formulation"]["am_components"]
     )
-    # MODEL.md: volume fractions 0.35 (LFP) and 0.58 + 0.07 (PP + carbon); BC ~1.01 g/cm3
-    assert f.am_volume_fraction == pytest.approx(0.35, abs=0.005)
-    assert f.bc_volume_fraction == pytest.approx(0.65, abs=0.005)
+    # docs/model.md, "Materials and formulation": AM volume fraction 0.347, BC 1006 kg/m3
+    assert f.am_volume_fraction == pytest.approx(0.347, abs=5e-4)
+    assert f.bc_volume_fraction == pytest.approx(1 - 0.347, abs=5e-4)
     assert f.am_mass_fraction == pytest.approx(0.65)
     assert f.bc_density == pytest.approx(1006.0, rel=2e-3)
 
@@ -37,27 +37,36 @@ def test_number_fractions_realise_volume_fractions():
     assert n_bc / n_am == pytest.approx(0.65 / 0.35 * 8)
 
 
-def test_rayleigh_time_of_the_notes_example():
-    # LIGGGHTS-NOTES: AM with E = 125 GPa / 1000, nu 0.25, rho 3510, R 5 um -> ~1.5e-7 s
-    t = mat.rayleigh_time(5e-6, 3510.0, 125e9 / 1000, 0.25)
-    assert t == pytest.approx(1.43e-7, rel=0.02)
+def test_rayleigh_time_of_the_study_am_particle(default_config):
+    """docs/model.md, "Time step and reductions": pi R sqrt(rho / G) / (0.1631 nu + 0.8766)."""
+    am = default_config["materials"]["AM"]
+    density = default_config["formulation"]["components"]["LFP"]["density"]
+    youngs = am["youngs_modulus"] / mat.STUDY_STIFFNESS_DIVISOR
+    nu, radius = am["poisson_ratio"], am["diameter"] / 2
+    shear = youngs / (2 * (1 + nu))
+    expected = math.pi * radius * math.sqrt(density / shear) / (0.1631 * nu + 0.8766)
+    assert mat.rayleigh_time(radius, density, youngs, nu) == pytest.approx(expected, rel=1e-12)
+    assert expected == pytest.approx(1.43e-7, rel=0.01)  # E = 125 GPa / 1000, R = 5 um
 
 
-def test_reductions_apply_to_every_material_and_keep_cohesion_number(reduced_materials):
+def test_reductions_apply_to_every_material_and_keep_cohesion_number(
+    reduced_materials, default_config
+):
     study = reduced_materials()
     reduced = reduced_materials(stiffness_divisor=1e5, density_factor=4, gravity_factor=0.5)
     for k in ("AM", "BC", "wall"):
         assert reduced.youngs_modulus[k] == pytest.approx(study.youngs_modulus[k] / 100)
     for k in ("AM", "BC"):
         assert reduced.density[k] == pytest.approx(4 * study.density[k])
-    assert reduced.gravity == pytest.approx(9.81 / 2)
+    assert reduced.gravity == pytest.approx(default_config["simulation"]["gravity"] / 2)
     pair = ("BC", "BC")
     co_study = study.cohesion_energy_density[pair] / study.e_star("BC", "BC")
     co_reduced = reduced.cohesion_energy_density[pair] / reduced.e_star("BC", "BC")
     assert co_reduced == pytest.approx(co_study)
     # time step: sqrt(rho / E) grows by sqrt(4 * 100) = 20
-    dt_study = mat.time_step(study, 0.2)[0]
-    dt_reduced = mat.time_step(reduced, 0.2)[0]
+    fraction = default_config["simulation"]["rayleigh_fraction"]
+    dt_study = mat.time_step(study, fraction)[0]
+    dt_reduced = mat.time_step(reduced, fraction)[0]
     assert dt_reduced / dt_study == pytest.approx(20.0)
 
 

@@ -9,7 +9,20 @@ from cathode_dem.io import read_json, write_json
 from cathode_dem.section import extract_section
 
 CYL = {"origin": [0.0, 0.0, 0.0], "axis": [0.0, 0.0, -1.0], "radius": 14e-6, "length": 50e-6}
-FAST = {"voxels_per_bc_diameter": 4.0, "monte_carlo_points": 100_000, "seed": 7}
+#: Coarser and quicker than any preset; everything else as the preset sets it.
+FAST = {
+    "voxels_per_bc_diameter": 4.0,
+    "monte_carlo_points": 100_000,
+    "seed": 7,
+    "resolution_study": None,
+}
+
+
+@pytest.fixture
+def params(default_config) -> dict:
+    """The parameters the properties rule passes (default preset), made quicker by FAST."""
+    bc_diameter = default_config["materials"]["BC"]["diameter"]
+    return dict(default_config["properties"], bc_diameter=bc_diameter) | FAST
 
 
 def _packing(n, seed, cylinder=CYL):
@@ -29,8 +42,8 @@ def _packing(n, seed, cylinder=CYL):
     return extract_section(particles, cylinder, 0.0)
 
 
-def test_properties_complete_and_json_ready(tmp_path):
-    out = properties.compute_properties(_packing(350, seed=1), CYL, FAST)
+def test_properties_complete_and_json_ready(tmp_path, params):
+    out = properties.compute_properties(_packing(350, seed=1), CYL, params)
     for key in (
         "porosity",
         "porosity_percolating",
@@ -57,16 +70,21 @@ def test_properties_complete_and_json_ready(tmp_path):
     assert out["tortuosity_factor"] >= 1
     assert out["macmullin_number"] == pytest.approx(1 / out["effective_diffusivity"])
     assert out["tortuosity_factor"] == pytest.approx(out["porosity"] * out["macmullin_number"])
-    assert 0 < out["electrical_conductivity"] <= FAST.get("conductivity_bc", 10.0)
+    # above zero (the BC phase percolates), below the parallel (Wiener) bound of the phases
+    phases = out["phase_fractions"]
+    wiener = phases["AM"] * params["conductivity_am"] + phases["BC"] * params["conductivity_bc"]
+    assert 0 < out["electrical_conductivity"] <= wiener
     assert max(out["solver_residual"].values()) <= out["solver_tolerance"]
-    assert out["voxel_size"] == pytest.approx(5e-6 / 4)
+    assert out["voxel_size"] == pytest.approx(
+        params["bc_diameter"] / params["voxels_per_bc_diameter"]
+    )
     assert out["n_particles"] == 350 and out["notes"] == []
     path = tmp_path / "C.json"
     write_json(path, out)
     assert json.loads(path.read_text())["porosity"] == out["porosity"]
 
 
-def test_blocked_section_reports_null_tortuosity(tmp_path):
+def test_blocked_section_reports_null_tortuosity(tmp_path, params):
     section = _packing(0, seed=0)
     for key, value in {
         "ids": [0],
@@ -76,7 +94,7 @@ def test_blocked_section_reports_null_tortuosity(tmp_path):
         "radius": [20e-6],
     }.items():
         section[key] = np.asarray(value)
-    out = properties.compute_properties(section, CYL, FAST)
+    out = properties.compute_properties(section, CYL, params)
     assert out["effective_diffusivity"] == 0.0
     assert out["tortuosity_factor"] is None and out["macmullin_number"] is None
     assert out["porosity_percolating"] == 0.0
@@ -86,8 +104,8 @@ def test_blocked_section_reports_null_tortuosity(tmp_path):
     assert read_json(tmp_path / "D.json")["tortuosity_factor"] is None
 
 
-def test_empty_section_is_all_pore():
-    out = properties.compute_properties(_packing(0, seed=0), CYL, FAST)
+def test_empty_section_is_all_pore(params):
+    out = properties.compute_properties(_packing(0, seed=0), CYL, params)
     assert out["porosity"] == out["porosity_exact"] == 1.0
     assert out["tortuosity_factor"] == pytest.approx(1.0, rel=1e-8)
     assert out["electrical_conductivity"] == 0.0
@@ -123,8 +141,8 @@ def test_resolution_study_converges():
     assert study["tortuosity_factor_extrapolated"] >= 1.0
 
 
-def test_properties_table(tmp_path):
-    a = properties.compute_properties(_packing(350, seed=1), CYL, FAST)
+def test_properties_table(tmp_path, params):
+    a = properties.compute_properties(_packing(350, seed=1), CYL, params)
     b = dict(a, tortuosity_factor=None)
     write_json(tmp_path / "A.json", a)
     write_json(tmp_path / "B.json", b)
