@@ -1,12 +1,13 @@
-"""Shared fixtures: the repository root and the default configuration."""
+"""Shared fixtures: the repository root, the preset configurations and a synthetic study."""
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 import yaml
+from cathode_dem.config import deep_merge
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -15,28 +16,36 @@ def load_config(*overlays: str) -> dict:
     """config/config.yaml with preset overlays merged the way snakemake merges them."""
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     for name in overlays:
-        _merge(config, yaml.safe_load((ROOT / "config" / name).read_text()))
+        config = deep_merge(config, yaml.safe_load((ROOT / "config" / name).read_text()))
     return config
-
-
-def _merge(base: dict, over: dict) -> None:
-    for key, value in over.items():
-        if isinstance(value, dict) and isinstance(base.get(key), dict):
-            _merge(base[key], value)
-        else:
-            base[key] = value
 
 
 @pytest.fixture
 def default_config() -> dict:
-    return copy.deepcopy(load_config())
+    """The default preset (a fresh copy per test)."""
+    return load_config()
+
+
+@pytest.fixture(scope="session")
+def synthetic_study(tmp_path_factory: pytest.TempPathFactory) -> SimpleNamespace:
+    """Every input of the figures stage for the smoke preset's case matrix.
+
+    ``root`` (like ``results/{study}``), ``config`` and ``cases`` (``{name: entry}``);
+    see tests/synthetic_study.py. Written once per session (about 20 s).
+    """
+    from tests.synthetic_study import write_synthetic_study
+
+    config = load_config("smoke.yaml")
+    root = tmp_path_factory.mktemp("synthetic_study")
+    cases = write_synthetic_study(root, config)
+    return SimpleNamespace(root=root, config=config, cases={c["case"]: c for c in cases})
 
 
 @pytest.fixture
 def reduced_materials(default_config):
     """The default config's materials (low cohesion) under reductions given as keywords.
 
-    Unnamed reductions are the study's (E/1000, nothing else scaled).
+    Unnamed reductions are the study's (E/1000, nothing else scaled); gravity is the preset's.
     """
     from cathode_dem import materials as mat
 
@@ -44,7 +53,7 @@ def reduced_materials(default_config):
         default_config["formulation"]["components"], default_config["formulation"]["am_components"]
     )
     study = {
-        "stiffness_divisor": 1000.0,
+        "stiffness_divisor": mat.STUDY_STIFFNESS_DIVISOR,
         "density_factor": 1.0,
         "gravity_factor": 1.0,
         "cohesion_exponent": 1.0,
@@ -57,7 +66,41 @@ def reduced_materials(default_config):
             f,
             default_config["cohesion"]["low"],
             study | reductions,
-            9.81,
+            default_config["simulation"]["gravity"],
         )
 
     return reduce
+
+
+@pytest.fixture
+def plan_geometry() -> dict:
+    """A small geometry.json for run plans and decks (no meshes behind it)."""
+    return {
+        "outlet_diameter": 60e-6,
+        "keep_length_fraction": 0.5,
+        "meshes": {"barrel": "barrel.stl", "screw_left": "screw_left.stl", "screw_right": "s.stl"},
+        "screws": {
+            "screw_left": {"origin": [-5e-5, 0, 0], "axis": [0.1, 0, 0.995], "sense": 1},
+            "screw_right": {"origin": [5e-5, 0, 0], "axis": [-0.1, 0, 0.995], "sense": -1},
+        },
+        "inlets": {
+            "premix": {"block": [-1e-4, 1e-4, -5e-5, 5e-5, 3e-4, 4e-4]},
+            "am": {"block": [-1e-4, -1e-5, -5e-5, 5e-5, 3e-4, 4e-4]},
+            "bc": {"block": [1e-5, 1e-4, -5e-5, 5e-5, 3e-4, 4e-4]},
+        },
+        "box": [-2e-4, 2e-4, -2e-4, 2e-4, -4e-4, 5e-4],
+        "volumes": {"free_volume": 2e-11},
+        "scaled": {
+            "screw_tip_diameter_cut": 2e-4,
+            "screw_root_diameter_cut": 1e-4,
+            "channel_depth_cut": 5e-5,
+            "pitch_cut": 2.5e-4,
+            "flight_width_feed": 4.8e-5,
+            "pitch_feed": 4.8e-4,
+            "z_outlet": 0.0,
+            "z_throat_bottom": 3e-4,
+            "z_die_top": 1.8e-4,
+            "z_filament_end": -1.8e-4,
+        },
+        "filament": {"origin": [0, 0, 0], "axis": [0, 0, -1], "radius": 3e-5, "length": 1.8e-4},
+    }
