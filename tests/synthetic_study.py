@@ -20,8 +20,9 @@ from unittest import mock
 
 import numpy as np
 from cathode_dem import geometry, mixing, runcontrol, runplan, snapshots, stage
-from cathode_dem.config import validate
+from cathode_dem.config import mixing_cell_size, section_end_margin, validate
 from cathode_dem.deck import SNAPSHOT_COLUMNS
+from cathode_dem.io import write_json
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = ROOT / "workflow" / "scripts"
@@ -188,6 +189,7 @@ def simulate_case(
 ) -> None:
     """run.json, snapshots.h5 and VTK series of one case, through ``runcontrol.finalize``."""
     plan = runplan.build_plan(config, case, geo)
+    write_json(root / "sim" / case["case"] / "plan.json", plan)
     rng = np.random.default_rng(seed)
     n_seg = plan["max_segments"]
     paths = _Particles(plan, geo, rng, n_fed, n_plug, n_seg * plan["segment_time"])
@@ -267,14 +269,19 @@ def analyse_case(config: dict, name: str, root: Path) -> None:
             "section": root / "section" / f"{name}.h5",
             "vtk": root / "section" / f"{name}.vtp",
         },
-        params={"end_margin": config["section"]["end_margin_diameters"] * am_d},
+        params={"end_margin": section_end_margin(config)},
     )
     run_rule_script(
         "structure",
         "structure",
-        input={"snapshots": snaps, "geometry": geo},
+        input={"snapshots": snaps, "plan": root / "sim" / name / "plan.json"},
         output={"structure": root / "structure" / f"{name}.json"},
-        params={"am_diameter": am_d, "rdf_bins": 60, "seed": seed},
+        params={
+            "am_diameter": am_d,
+            "mixing_cell": mixing_cell_size(config),
+            "rdf_bins": config["structure"]["rdf_bins"],
+            "seed": seed,
+        },
         wildcards={"case": name},
     )
     run_rule_script(

@@ -133,3 +133,28 @@ def test_lacey_segregated_and_random():
     out = structure.lacey_index(x, random, cell_size=0.1)
     assert out["lacey_index"] == pytest.approx(1.0, abs=0.05)
     assert out["am_fraction"] == pytest.approx(0.3, abs=0.02)
+
+
+def test_mixing_index_is_none_not_a_crash_when_undefined():
+    """Sparse snapshots: only one type in the counted cells, or no cell with two particles."""
+    from cathode_dem import mixing
+
+    region = {"zlo": -1.0, "zhi": 1.0}
+    # five BC pairs (counted cells) and five AM particles each alone in its cell (not counted)
+    pairs = [[i * 1e-3, 0, 0] for i in range(5)] + [[i * 1e-3 + 1e-6, 0, 0] for i in range(5)]
+    lone_am = [[i * 1e-3, 1e-3, 0] for i in range(5)]
+    snap = {
+        "x": np.array(pairs + lone_am, dtype=float),
+        "type": np.array([2] * 10 + [1] * 5),
+        "radius": np.full(15, 2.5e-6),
+        "time": 0.0,
+    }
+    assert mixing.snapshot_metrics(snap, region, 1e-9, 2e-5)["mixing_index"] is None
+    # ten particles, each alone in its cell
+    lone = {
+        "x": np.arange(30).reshape(10, 3) * 1e-3,
+        "type": np.array([1, 2] * 5),
+        "radius": np.full(10, 2.5e-6),
+        "time": 0.0,
+    }
+    assert mixing.snapshot_metrics(lone, region, 1e-9, 2e-5)["mixing_index"] is None

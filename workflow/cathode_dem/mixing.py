@@ -122,8 +122,12 @@ def snapshot_metrics(snap: dict, fill_region: dict, free_volume: float, cell: fl
         "mixing_index": None,
     }
     if inside.sum() >= 10 and 0 < np.sum(types[inside] == AM) < inside.sum():
-        lacey = structure.lacey_index(x[inside], types[inside], cell)
-        metrics["mixing_index"] = float(lacey["lacey_index"])
+        try:
+            lacey = structure.lacey_index(x[inside], types[inside], cell)["lacey_index"]
+        except ValueError:  # no cell holds two particles: too sparse to say
+            lacey = None
+        # None also when the counted cells hold one type only (the index is undefined)
+        metrics["mixing_index"] = None if lacey is None else float(lacey)
     return metrics
 
 
