@@ -1400,7 +1400,12 @@ def sweep_table(result: dict) -> str:
     for point in result["points"]:
         run, dec = point["run"], point["comparison"]["deciding"]
         cells = [
-            f"{_fmt(dec[k]['default'])} ({_pct(dec[k]['relative_difference'])})"
+            f"{_fmt(dec[k]['default'])} ({_pct(dec[k]['relative_difference'])}"
+            + (
+                f" +- {100 * dec[k]['relative_difference_stderr']:.1f} %)"
+                if dec[k].get("relative_difference_stderr") is not None
+                else ")"
+            )
             for k in DECIDING_METRICS
         ]
         rows.append(
