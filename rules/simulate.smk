@@ -1,4 +1,15 @@
+from cathode_dem.io import DamagedFileError
 from cathode_dem.runplan import cluster_request
+from cathode_dem.stage import describe_damage
+from snakemake.exceptions import WorkflowError
+
+
+def simulate_request(input, attempt):
+    """Cluster request of a simulate job; a damaged plan is named in one line."""
+    try:
+        return cluster_request(input.plan, attempt)
+    except DamagedFileError as err:
+        raise WorkflowError(describe_damage(err, config)) from None
 
 
 rule deck:
@@ -40,10 +51,8 @@ rule simulate:
     resources:
         tasks=config["simulation"]["mpi_ranks"],
         mpi="mpirun",
-        runtime=lambda wc, input, attempt: cluster_request(input.plan, attempt)[
-            "runtime"
-        ],
-        mem_mb=lambda wc, input, attempt: cluster_request(input.plan, attempt)["mem_mb"],
+        runtime=lambda wc, input, attempt: simulate_request(input, attempt)["runtime"],
+        mem_mb=lambda wc, input, attempt: simulate_request(input, attempt)["mem_mb"],
     params:
         # Restart files live here, outside the declared outputs, so they survive
         # Snakemake's removal of incomplete outputs and a rerun resumes from them.

@@ -129,3 +129,16 @@ def test_the_rebuild_command_rebuilds_a_truncated_snapshot_store(study):
     assert len(read_section_h5(study / RESULTS / "section/C.h5")["ids"]) > 0
     out = snakemake(study, "-n", *SMOKE).stdout
     assert "Nothing to be done" in out, out[-3000:]
+
+
+def test_damaged_plan_is_named_by_snakemake_before_the_job(study):
+    """plan.json is read by snakemake itself (the simulate job's cluster request)."""
+    path = study / RESULTS / "sim/C/plan.json"
+    truncate(path)
+    target = str(RESULTS / "sim/C/run.json")
+    proc = snakemake(study, "--cores", "2", *SMOKE, "--forcerun", target, "--", target, check=False)
+    output = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    assert f"damaged input {RESULTS / 'sim/C/plan.json'}: not valid JSON" in output, output[-3000:]
+    assert "rule deck makes it: rebuild it with `" in output
+    assert "JSONDecodeError" not in output
