@@ -9,7 +9,10 @@ from cathode_dem.config import (
     section_end_margin,
     validate,
 )
-from cathode_dem.runplan import PLAN_CONFIG_KEYS
+from cathode_dem.io import DamagedFileError
+from cathode_dem.runplan import PLAN_CONFIG_KEYS, cluster_request
+from cathode_dem.stage import describe_damage
+from snakemake.exceptions import WorkflowError
 
 try:
     # relative paths in the config are relative to the working directory, as in the rules
@@ -51,3 +54,11 @@ def plan_config():
     out = {k: config[k] for k in PLAN_CONFIG_KEYS}
     out["study"] = {k: config["study"][k] for k in ("name", "seed")}
     return out
+
+
+def simulate_request(input, attempt):
+    """Cluster request of a simulate job; a damaged plan is named in one line."""
+    try:
+        return cluster_request(input.plan, attempt)
+    except DamagedFileError as err:
+        raise WorkflowError(describe_damage(err, config)) from None

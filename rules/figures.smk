@@ -195,6 +195,8 @@ rule fig7_coordination:
         ),
     log:
         f"{LOGS}/figures/fig7_coordination.log",
+    benchmark:
+        f"{BENCH}/figures/fig7_coordination.tsv"
     conda:
         ENV
     params:
@@ -222,6 +224,8 @@ rule sweep_trend:
         ),
     log:
         f"{LOGS}/figures/sweep_{{base}}_{{parameter}}.log",
+    benchmark:
+        f"{BENCH}/figures/sweep_{{base}}_{{parameter}}.tsv"
     wildcard_constraints:
         base="|".join(sorted({b for b, _ in SWEEPS})) or "(?!x)x",
         parameter="|".join(sorted({p for _, p in SWEEPS})) or "(?!x)x",

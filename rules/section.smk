@@ -8,6 +8,8 @@ rule section:
         vtk=f"{RESULTS}/section/{{case}}.vtp",
     log:
         f"{LOGS}/section/{{case}}.log",
+    benchmark:
+        f"{BENCH}/section/{{case}}.tsv"
     conda:
         ENV
     params:

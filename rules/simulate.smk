@@ -1,17 +1,3 @@
-from cathode_dem.io import DamagedFileError
-from cathode_dem.runplan import cluster_request
-from cathode_dem.stage import describe_damage
-from snakemake.exceptions import WorkflowError
-
-
-def simulate_request(input, attempt):
-    """Cluster request of a simulate job; a damaged plan is named in one line."""
-    try:
-        return cluster_request(input.plan, attempt)
-    except DamagedFileError as err:
-        raise WorkflowError(describe_damage(err, config)) from None
-
-
 rule deck:
     """The run plan and LIGGGHTS deck of one case."""
     input:
