@@ -146,7 +146,9 @@ def make_plans(segments: int, quick: bool, tmp: Path) -> tuple[dict, dict, Path]
         config["simulation"]["segment_revolutions"] = smoke["simulation"]["segment_revolutions"]
         config["simulation"]["thermo_per_segment"] = 2
     sim = config["simulation"]
-    sim["max_revolutions"] = segments * sim["segment_revolutions"] * 0.999
+    sim["max_revolutions"] = segments * sim["segment_revolutions"]
+    # a fixed number of segments is timed, not a steady state: the window fits the run
+    config["steady_state"]["window_segments"] = segments
     cases = {c["case"]: c for c in validate(config, ROOT)}
     g = config["geometry"]
     geometry.build_geometry(
