@@ -10,15 +10,15 @@ sparse matrix products, and every level stays a 7-point grid. Unsmoothed
 aggregation alone gives a weak V-cycle; the K-cycle (two flexible-CG steps per
 coarse level, preconditioned by the next level; Notay & Vassilevski, "Recursive
 Krylov-based multigrid cycles", Numer. Linear Algebra Appl. 2008) restores a
-convergence rate that does not degrade with the number of levels (measured on pore
-images of 40^3 to 300^3 voxels: 7-13 iterations to a relative residual of 1e-6,
-11-23 to 1e-8). Smoothing is Gauss-Seidel (pyamg's compiled kernel). The outer
+convergence rate that does not degrade with the number of levels (iteration counts
+per volume and tolerance, and the comparison with pyamg's hierarchies, are in
+BENCHMARKS.md). Smoothing is Gauss-Seidel (pyamg's compiled kernel). The outer
 solver is flexible CG, because the K-cycle is not a fixed linear operator.
 
 Geometric aggregates ignore the conductance, so the method suits images with one
-conductivity value: where phases of different conductivity meet (contrasts 1e3 to
-1e7 measured) aggregates straddle the boundaries and the iterations grow into the
-hundreds; ``transport`` uses classical AMG for such images.
+conductivity value: where phases of very different conductivity meet, aggregates
+straddle the boundaries and the iterations grow many-fold; ``transport`` uses
+classical AMG for such images.
 """
 
 from __future__ import annotations
@@ -207,9 +207,9 @@ class KCyclePreconditioner:
         a, prolongation = self.matrices[depth], self.prolongations[depth]
         n = a.shape[0]
         # no pre-smoothing (the residual is b itself: no matrix product), then a
-        # forward and a backward Gauss-Seidel sweep after the coarse correction;
-        # measured: fewer outer iterations (10 vs 12 at 100^3) than one sweep before
-        # and one after, and ~40 % less time
+        # forward and a backward Gauss-Seidel sweep after the coarse correction:
+        # in trials fewer outer iterations and less time than one sweep before and
+        # one after
         if depth + 1 == len(self.matrices):
             correction = self._cycle(depth + 1, prolongation.T @ b)
         else:

@@ -18,8 +18,8 @@ The flux is the dissipation ``sum g (phi_i - phi_j)^2`` of the computed potentia
 (over all faces, boundary faces included) for the unit potential difference,
 ``sum g_in - 2 b.phi + phi.A phi``. By the minimum-dissipation principle it bounds
 the exact flux from above and its error is ``e.A e``, quadratic in the potential
-error ``e``: at ``tol`` 1e-6 it is ~1e-10 relative on the test volumes, where the
-inlet or outlet flux alone is off by ~5e-5.
+error ``e``: far smaller than the error of the inlet or outlet flux alone
+(BENCHMARKS.md lists the error per tolerance).
 """
 
 from __future__ import annotations
@@ -97,11 +97,12 @@ def system(
 def _preconditioner(grid: multigrid.Grid, fine: multigrid.Level, uniform: bool):
     """The preconditioner's ``apply`` and its description.
 
-    One conductivity value (the pore problem): the aggregation K-cycle. Several
-    phases (the electrical problem, contrast up to 1e7): geometric 2 x 2 x 2
-    aggregates straddle the phase boundaries and need hundreds of iterations, so a
-    classical AMG V-cycle (pyamg Ruge-Stuben, symmetric Gauss-Seidel), whose
-    coarsening follows the strong couplings, is used instead.
+    One conductivity value (the pore problem): the aggregation K-cycle, which
+    BENCHMARKS.md compares with pyamg's hierarchies in the same CG. Several phases
+    (the electrical problem, large contrasts): geometric 2 x 2 x 2 aggregates
+    straddle the phase boundaries and converge slowly, so a classical AMG V-cycle
+    (pyamg Ruge-Stuben, symmetric Gauss-Seidel), whose coarsening follows the
+    strong couplings, is used instead.
     """
     if uniform:
         kcycle = multigrid.KCyclePreconditioner(multigrid.hierarchy(grid, fine))
