@@ -10,6 +10,12 @@ ours) and divides the total porosity by D_eff; PoreSpy fixes the potential at th
 centres of the first/last layers (length L - 1) and uses the percolating porosity.
 So TauFactor's value is compared with our ``tortuosity_factor`` (total porosity),
 PoreSpy's with our ``tortuosity_factor_percolating``.
+
+The same volumes also compare our preconditioner with pyamg's smoothed aggregation
+and Ruge-Stuben hierarchies inside the same CG (``multigrid.flexible_cg``), on the
+same matrix and right-hand side, to the same tolerance: set-up and solve timed
+apart. If the better pyamg took at most ``PYAMG_RULE`` times our set-up + solve on
+the largest volume, the home-made multigrid would not pay for itself.
 """
 
 from __future__ import annotations
@@ -20,17 +26,32 @@ import gc
 import logging
 import os
 import pstats
+import time
 import warnings
 from pathlib import Path
 
 import numpy as np
-from cathode_dem import transport, voxels
+from cathode_dem import multigrid, transport, voxels
 from common import ROOT, median, row, timed, versions, write_result
 
 TARGET_AGREEMENT = 0.01
 TARGET_SPEEDUP = 3.0
 TOLS = {"1e-8": 1e-8, "1e-6": 1e-6, "1e-4": 1e-4}  # ours: reference, production, looser
 PROFILE_TOL = 1e-6
+AMG_TOL = "1e-6"  # a key of TOLS: the production default (properties.solver_tolerance)
+PYAMG_RULE = 1.5  # pyamg within this factor of ours: replace ours by pyamg
+#: pyamg hierarchies as preconditioners of our CG: (constructor, keyword arguments).
+#: Smoothing: pyamg's defaults (symmetric Gauss-Seidel sweeps, so the V-cycle is
+#: symmetric). SA: the prolongator's Jacobi weight from local row sums instead of
+#: the default's spectral-radius estimate (Arnoldi on every level), which made the
+#: default's set-up several times slower in trials.
+PYAMG = {
+    "pyamg SA": (
+        "smoothed_aggregation_solver",
+        {"smooth": ("jacobi", {"omega": 4.0 / 3.0, "weighting": "local"})},
+    ),
+    "pyamg RS": ("ruge_stuben_solver", {}),
+}
 
 
 def packing(n: int, porosity: float = 0.4, radii: tuple = (8.0, 4.0), seed: int = 0) -> np.ndarray:
@@ -97,6 +118,55 @@ def porespy(pore: np.ndarray) -> dict:
     return {"tau": float(res.tortuosity), "porosity_effective": float(res.effective_porosity)}
 
 
+class PoreSystem:
+    """The pore problem of a label image exactly as ``transport.pore_diffusivity`` sets it up."""
+
+    def __init__(self, labels: np.ndarray):
+        domain = labels != voxels.OUTSIDE
+        pore = labels == voxels.PORE
+        mask = transport.percolating_mask(pore)
+        self.grid, self.fine, self.rhs, self.g_in, _ = transport.system(np.where(mask, 1.0, 0.0))
+        self.porosity = float(pore.sum() / domain.sum())
+        self.area = float(domain.sum() / labels.shape[0])  # cells per layer
+        self.length = labels.shape[0]
+
+    def tortuosity_factor(self, phi: np.ndarray) -> float:
+        """Total porosity / D_eff, D_eff from the dissipation (as ``transport`` computes it)."""
+        a = self.fine.matrix
+        flux = float(self.g_in.sum() - 2.0 * (self.rhs @ phi) + phi @ (a @ phi))
+        return self.porosity / (flux * self.length / self.area)
+
+
+def preconditioned_cg(system: PoreSystem, who: str, tol: float = TOLS[AMG_TOL]) -> dict:
+    """Set-up and solve seconds, CG iterations and tau with preconditioner ``who``.
+
+    ``who`` is ``"ours"`` (what ``transport`` builds for the pore problem) or a key of
+    ``PYAMG`` (pyamg's V-cycle through ``aspreconditioner``); the CG, matrix,
+    right-hand side and stopping rule ``||b - Ax|| <= tol ||b||`` are the same.
+    """
+    import pyamg
+
+    matrix = system.fine.matrix
+    start = time.perf_counter()
+    if who == "ours":
+        apply, _ = transport._preconditioner(system.grid, system.fine, True)
+    else:
+        factory, kwargs = PYAMG[who]
+        apply = getattr(pyamg, factory)(matrix, **kwargs).aspreconditioner(cycle="V").matvec
+    setup = time.perf_counter() - start
+    phi, iterations = multigrid.flexible_cg(matrix, system.rhs, apply, tol, 2000)
+    solve = time.perf_counter() - start - setup
+    residual = np.linalg.norm(system.rhs - matrix @ phi) / np.linalg.norm(system.rhs)
+    return {
+        "tau": system.tortuosity_factor(phi),
+        "iterations": iterations,
+        "residual": float(residual),
+        "setup": setup,
+        "solve": solve,
+        "time": setup + solve,
+    }
+
+
 def profile_ours(labels: np.ndarray, tol: float) -> dict[str, float]:
     """Seconds spent in each function that ``effective_conductivity`` calls (cProfile)."""
     prof = cProfile.Profile()
@@ -126,9 +196,12 @@ def _peer_available(module: str) -> bool:
 
 
 SKIPPED: list[str] = []
-#: Peak memory per voxel: PoreSpy's pore network ~1 kB (estimate); ours 0.19 kB and
-#: TauFactor 0.11 kB (peak RSS of a 200^3 solve, measured), run one after the other.
-GIB_PER_VOXEL = {"PoreSpy": 1e-6, "ours": 2e-7}
+AMG = "CG + "  # keys of the preconditioner comparison runs: AMG + "ours" or a PYAMG key
+ASSEMBLY = "CG system assembly"
+#: Peak memory per voxel, estimates to skip what does not fit: PoreSpy's pore network
+#: (a guess); ours and pyamg's from the peak RSS of a 200^3 solve (TauFactor needs
+#: less than ours), all run one after the other.
+GIB_PER_VOXEL = {"PoreSpy": 1e-6, "ours": 2e-7, "pyamg": 3.5e-7}
 
 
 def _memory_note(voxels: int, who: str) -> str:
@@ -205,6 +278,7 @@ def run(
     if has_tf:
         taufactor(np.ones((8, 8, 8), bool))  # torch start-up outside the timings
     rows, profiles = [], {}
+    decisions: dict[str, tuple[int, dict]] = {}
     for name, labels in volumes:
         pore = labels == voxels.PORE
         runs = {f"ours tol {k}": lambda lab=labels, t=v: ours(lab, t) for k, v in TOLS.items()}
@@ -219,16 +293,33 @@ def run(
             runs["PoreSpy"] = lambda p=pore: porespy(p)
         for key, (env, tol) in WHAT_IF.items():
             runs[key] = lambda n=name, e=env, t=tol: _child(n, child_args, e, t)
+        held: dict[str, PoreSystem | None] = {}
+        if pore.size * GIB_PER_VOXEL["pyamg"] > _available_gib():
+            SKIPPED.append(f"pyamg on {name}: {_memory_note(pore.size, 'pyamg')}")
+            print(f"skipping {SKIPPED[-1]}")
+        else:  # the system is assembled in each repeat, then shared by the three CG runs
+            runs[ASSEMBLY] = lambda lab=labels, h=held: _assemble(h, lab)
+            for who in ("ours", *PYAMG):
+                runs[AMG + who] = lambda w=who, h=held: preconditioned_cg(h["system"], w)
         times: dict[str, list[float]] = {k: [] for k in runs}
+        parts: dict[str, dict[str, list[float]]] = {k: {"setup": [], "solve": []} for k in runs}
         results: dict[str, dict] = {}
         for _ in range(repeats):  # interleaved, so load changes hit every solver alike
             for key, fn in runs.items():
                 gc.collect()
                 t, results[key] = timed(fn)
                 times[key].append(results[key].pop("time", t))  # a child's own solve time
+                for part, values in parts[key].items():
+                    if part in results[key]:
+                        values.append(results[key].pop(part))
                 print(f"{name}: {key} {times[key][-1]:.2f} s {results[key]}", flush=True)
+            held.clear()  # the system is not kept through the other solvers' runs
         profiles[name] = profile_ours(labels, PROFILE_TOL)
+        split = {k: {p: median(v) for p, v in d.items() if v} for k, d in parts.items()}
         rows += _rows(name, {k: median(v) for k, v in times.items()}, results, repeats)
+        if ASSEMBLY in runs:
+            rows += _amg_rows(name, {k: median(v) for k, v in times.items()}, split, results)
+            decisions[name] = (pore.size, rows[-1])
     peers = versions(["taufactor", "torch", "porespy", "openpnm"])
     threads = "?"
     if has_tf:
@@ -240,7 +331,8 @@ def run(
         "skipped_for_memory": SKIPPED,
         "repeats": repeats,
         "timing": "median wall time of the whole call (labelling, assembly, setup, solve); "
-        "what-if rows: the solve inside a child process, interleaved with the others",
+        "what-if rows: the solve inside a child process, interleaved with the others; "
+        "CG rows: medians of set-up, of solve and of their sum, each apart",
         "conventions": {
             "ours": "Dirichlet on the outer faces of the first/last layers (half-cell "
             "conductance); tau = total porosity / D_eff with D_eff from the dissipation "
@@ -254,13 +346,24 @@ def run(
             "volume fraction / D_rel; SOR, float32, stops when the layer fluxes differ by "
             "< 1 % and tau changed < 2e-3 over 100 iterations; "
             f"torch threads as in the row names (torch's default here: {threads}; on this "
-            "shared 2-core machine 2 threads measured 2.6 s vs 0.10 s for 1 thread at 40^3 "
-            "and 26 s vs 1.5 s at 100^3, so 1 thread is the baseline)",
+            "shared 2-core machine 2 threads were many times slower than 1, so 1 thread is "
+            "the baseline; --torch-threads 1 2 measures both)",
             "PoreSpy": "tortuosity_fd(axis=0), defaults: concentration fixed at the centres "
             "of the first/last layers (length L - 1), tau = percolating porosity / D_eff; "
             "OpenPNM Fickian diffusion, pyamg Ruge-Stuben, residual tightened until the "
             "inlet/outlet flux mismatch is < 1e-3",
+            "pyamg": f"CG rows: our flexible CG (multigrid.flexible_cg) from zero to "
+            f"||b - Ax|| <= {AMG_TOL} ||b|| on the pore system as transport assembles it "
+            "(the assembly row: labelling, face conductances, CSR matrix, built once per "
+            "repeat and timed apart), preconditioned by ours (the K-cycle transport uses) "
+            "or by one V-cycle of a pyamg hierarchy through aspreconditioner(cycle='V'), "
+            "float64, smoothing by pyamg's defaults (symmetric Gauss-Seidel): "
+            + "; ".join(f"{k}: pyamg.{f}(A, **{a})" for k, (f, a) in PYAMG.items())
+            + "; set-up = building the hierarchy (ours: coarse grids, float32 copies, "
+            "coarsest LU), solve = the CG iterations; tau from the dissipation of the "
+            "computed potential, as transport computes it",
         },
+        "pyamg_decision": _decision(decisions),
         "error": "relative difference from our tol 1e-8 solve of the same volume "
         "(same discrete problem for ours and TauFactor)",
         f"profile_ours_tol_{PROFILE_TOL:g}_seconds": profiles,
@@ -272,6 +375,8 @@ def run(
 
 def _rows(name: str, t: dict, res: dict, repeats: int) -> list[dict]:
     ref, ref_p = res["ours tol 1e-8"]["tau"], res["ours tol 1e-8"]["tau_percolating"]
+    res = {k: v for k, v in res.items() if not k.startswith((AMG, ASSEMBLY))}
+    t = {k: v for k, v in t.items() if k in res}
     err = {k: abs(res[k]["tau"] / ref - 1) for k in res if k != "PoreSpy"}
     out = []
     tf_key = next((k for k in res if k.startswith("TauFactor")), None)
@@ -371,6 +476,92 @@ def _rows(name: str, t: dict, res: dict, repeats: int) -> list[dict]:
         )
     )
     return out
+
+
+def _assemble(held: dict, labels: np.ndarray) -> dict:
+    held["system"] = None  # the previous repeat's system goes before the new one is built
+    held["system"] = PoreSystem(labels)
+    return {"unknowns": held["system"].rhs.size}
+
+
+def _amg_rows(name: str, t: dict, split: dict, res: dict) -> list[dict]:
+    """Ours vs each pyamg hierarchy in the same CG: set-up, solve, both; then the rule."""
+    ref = res["ours tol 1e-8"]["tau"]
+    ours = res[AMG + "ours"]
+    out = [
+        row(
+            name,
+            "CG rows: assembly of the system (not in their times)",
+            t[ASSEMBLY],
+            "s",
+            note=f"{res[ASSEMBLY]['unknowns']} unknowns; labelling, face conductances, matrix",
+        )
+    ]
+    for who in PYAMG:
+        key, peer = AMG + who, res[AMG + who]
+        for part, label in (("setup", "set-up"), ("solve", "solve")):
+            note = f"{ours['iterations']} (ours) vs {peer['iterations']} CG iterations"
+            note = "building the hierarchy" if part == "setup" else note
+            out.append(
+                row(
+                    name,
+                    f"CG tol {AMG_TOL} {label}, ours vs {who}",
+                    split[AMG + "ours"][part],
+                    "s",
+                    who,
+                    split[key][part],
+                    note=note,
+                    ratio=split[key][part] / split[AMG + "ours"][part],
+                )
+            )
+        d_ours, d_peer = abs(ours["tau"] / ref - 1), abs(peer["tau"] / ref - 1)
+        out.append(
+            row(
+                name,
+                f"CG tol {AMG_TOL} set-up + solve, ours vs {who}",
+                t[AMG + "ours"],
+                "s",
+                who,
+                t[key],
+                note=f"tau error vs ours tol 1e-8: ours {d_ours:.1e}, {who} {d_peer:.1e}; "
+                f"relative residual ours {ours['residual']:.1e}, {who} {peer['residual']:.1e}",
+                ratio=t[key] / t[AMG + "ours"],
+            )
+        )
+    best = min(PYAMG, key=lambda w: t[AMG + w])
+    ratio = t[AMG + best] / t[AMG + "ours"]
+    keep = ratio > PYAMG_RULE
+    out.append(
+        row(
+            name,
+            "keep our multigrid: better pyamg's set-up + solve / ours",
+            t[AMG + "ours"],
+            "s",
+            f"better pyamg ({best})",
+            t[AMG + best],
+            f"pyamg/ours > {PYAMG_RULE:g}",
+            keep,
+            f"ours {ratio:.1f}x faster" if keep else f"pyamg within {PYAMG_RULE:g}x: use it",
+            ratio=ratio,
+        )
+    )
+    return out
+
+
+def _decision(decisions: dict[str, tuple[int, dict]]) -> str:
+    """The 1.5x rule on the largest volume with CG rows."""
+    if not decisions:
+        return "no volume with CG rows"
+    name, (_, r) = max(decisions.items(), key=lambda kv: kv[1][0])
+    verdict = (
+        "the home-made multigrid stays"
+        if r["met"]
+        else "pyamg is within the rule: replace the home-made multigrid"
+    )
+    return (
+        f"largest volume {name}: {r['baseline']} takes {r['ratio']:.1f}x our set-up + solve "
+        f"({'>' if r['met'] else '<='} {PYAMG_RULE:g}x): {verdict}"
+    )
 
 
 def main() -> None:

@@ -5,6 +5,7 @@ No timing assertions: speed is measured by the benchmarks themselves, not by tes
 
 from __future__ import annotations
 
+import json
 import shutil
 import subprocess
 import sys
@@ -47,8 +48,38 @@ def test_quick_run_writes_tables(tmp_path: Path) -> None:
     for name in ("solver", "pipeline", "stage_times"):
         assert f"### {name}\n" not in failed, failed
     assert "| tortuosity factor" in text or "| time ours tol 1e-8" in text
+    for who in ("pyamg SA", "pyamg RS"):  # our multigrid vs pyamg's in the same CG
+        assert f"| CG tol 1e-6 set-up + solve, ours vs {who} |" in text, who
+    assert "| keep our multigrid: better pyamg's set-up + solve / ours |" in text
     table = (tmp_path / "results/default/benchmarks.tsv").read_text().splitlines()
     assert table[0].split("\t")[:3] == ["stage", "jobs", "wall_time_s"]
     rows = {line.split("\t")[0]: line.split("\t") for line in table[1:]}
     assert rows["simulate"][1] == "2" and float(rows["simulate"][2]) == 150.0
     assert float(rows["total"][2]) == 157.8
+
+
+def test_subset_rerun_keeps_the_other_sections(tmp_path: Path) -> None:
+    """``--only solver`` replaces the solver's section and keeps the others in place."""
+    old = tmp_path / "BENCHMARKS.md"
+    old.write_text(
+        "# Benchmarks\n\nold header\n\n## Property solver vs open peers\n\nold solver\n\n"
+        "## DEM stage overhead\n\nold dem rows\n\n## Benchmarks that failed\n\nold failure\n"
+    )
+    work = tmp_path / "out"
+    work.mkdir()
+    result = {"name": "solver", "title": "Property solver vs open peers", "measured": "now"}
+    keys = ("baseline", "baseline_value", "ratio", "target", "met", "note")
+    rows = [
+        {"case": "c", "figure": "new solver row", "value": 1.0, "unit": "s"} | dict.fromkeys(keys)
+    ]
+    (work / "solver.json").write_text(json.dumps(result | {"setup": {}, "rows": rows}))
+    cmd = [sys.executable, str(ROOT / "bench/run_all.py"), "--only", "solver", "--reuse"]
+    cmd += ["--output", str(old), "--workdir", str(work)]
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    text = old.read_text()
+    assert "old solver" not in text and "| new solver row |" in text
+    assert "## DEM stage overhead\n\nold dem rows\n" in text
+    assert text.index("## Property solver") < text.index("## DEM stage overhead")
+    assert "old failure" not in text and "old header" not in text
+    assert "kept from the previous file" in text
