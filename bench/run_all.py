@@ -179,6 +179,8 @@ def main() -> None:
         for path in extra:
             more = json.loads(path.read_text())
             merged["rows"] = more["rows"] + merged["rows"]
+            if "measured" in more:
+                merged["measured"] += f"; {path.name}: {more['measured']}"
             merged["setup"] = {"main": merged["setup"], path.stem: more["setup"]}
         results.append(merged)
     # a subset rerun replaces its own sections and keeps the others (not in quick mode)
