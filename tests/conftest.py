@@ -104,3 +104,32 @@ def plan_geometry() -> dict:
         },
         "filament": {"origin": [0, 0, 0], "axis": [0, 0, -1], "radius": 3e-5, "length": 1.8e-4},
     }
+
+
+def snapshot_record(n: int, seed: int = 0) -> dict:
+    """One snapshot of ``n`` random particles, as ``snapshots.write_snapshots`` takes it."""
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    return {
+        "id": np.arange(n, dtype=np.int64),
+        "type": np.ones(n, dtype=np.int8),
+        "x": rng.random((n, 3)),
+        "v": rng.random((n, 3)).astype(np.float32),
+        "radius": np.full(n, 1e-6),
+        "step": 10,
+        "time": 1e-3,
+        "screw_angles": "{}",
+        "segment": 0,
+    }
+
+
+def corrupt_hdf5_chunk(path: Path, dataset: str) -> None:
+    """Overwrite the middle of the first stored chunk of ``dataset``: the file's structure stays."""
+    import h5py
+
+    with h5py.File(path) as f:
+        chunk = f[dataset].id.get_chunk_info(0)
+    with open(path, "r+b") as fh:
+        fh.seek(chunk.byte_offset + chunk.size // 2)
+        fh.write(b"\xde\xad\xbe\xef" * 16)

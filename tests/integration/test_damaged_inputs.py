@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.conftest import corrupt_hdf5_chunk
 from tests.integration.conftest import snakemake
 
 pytestmark = pytest.mark.integration
@@ -45,10 +46,7 @@ def corrupt_chunk(path: Path) -> None:
 
     with h5py.File(path) as f:
         last = sorted(f["snapshots"])[-1]
-        chunk = f[f"snapshots/{last}/x"].id.get_chunk_info(0)
-    with open(path, "r+b") as fh:
-        fh.seek(chunk.byte_offset + chunk.size // 2)
-        fh.write(b"\xde\xad\xbe\xef" * 16)
+    corrupt_hdf5_chunk(path, f"snapshots/{last}/x")
 
 
 def last_dump(repo: Path) -> str:

@@ -5,9 +5,10 @@ from __future__ import annotations
 import os
 import stat
 
-import numpy as np
 import pytest
 from cathode_dem import io, snapshots
+
+from tests.conftest import snapshot_record
 
 
 @pytest.fixture
@@ -23,26 +24,11 @@ def _mode(path) -> int:
     return stat.S_IMODE(os.stat(path).st_mode)
 
 
-def _snapshot(n: int = 4) -> dict:
-    rng = np.random.default_rng(0)
-    return {
-        "id": np.arange(n, dtype=np.int64),
-        "type": np.ones(n, dtype=np.int8),
-        "x": rng.random((n, 3)),
-        "v": rng.random((n, 3)).astype(np.float32),
-        "radius": np.full(n, 1e-6),
-        "step": 10,
-        "time": 1e-3,
-        "screw_angles": "{}",
-        "segment": 0,
-    }
-
-
 WRITERS = {
     "json": lambda p: io.write_json(p / "a.json", {"x": 1}),
     "text": lambda p: io.write_text(p / "a.tsv", "a\tb\n1\t2\n"),
-    "hdf5": lambda p: snapshots.write_snapshots(p / "a.h5", [_snapshot()], {"case": "C"}),
-    "vtp": lambda p: snapshots.write_particles_vtk(p / "a.vtp", _snapshot()),
+    "hdf5": lambda p: snapshots.write_snapshots(p / "a.h5", [snapshot_record(4)], {"case": "C"}),
+    "vtp": lambda p: snapshots.write_particles_vtk(p / "a.vtp", snapshot_record(4)),
 }
 
 

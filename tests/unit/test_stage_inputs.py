@@ -21,7 +21,7 @@ from cathode_dem import io, snapshots, stage
 from cathode_dem.config import preset_configs
 from cathode_dem.geometry import stl_text
 
-from tests.conftest import ROOT
+from tests.conftest import ROOT, corrupt_hdf5_chunk, snapshot_record
 from tests.integration.conftest import SNAKEMAKE, copy_workflow
 
 
@@ -32,24 +32,10 @@ def _cut(path, keep: float = 0.5) -> None:
         fh.truncate(int(size * keep))
 
 
-def _snapshot(n: int = 50) -> dict:
-    rng = np.random.default_rng(1)
-    return {
-        "id": np.arange(n, dtype=np.int64),
-        "type": np.ones(n, dtype=np.int8),
-        "x": rng.random((n, 3)),
-        "v": rng.random((n, 3)).astype(np.float32),
-        "radius": np.full(n, 1e-6),
-        "step": 10,
-        "time": 1e-3,
-        "screw_angles": "{}",
-        "segment": 0,
-    }
-
-
 def _write(kind: str, path) -> None:
     if kind == "h5":
-        snapshots.write_snapshots(path, [_snapshot(), _snapshot()], {"case": "C"})
+        snap = snapshot_record(50, seed=1)
+        snapshots.write_snapshots(path, [snap, snap], {"case": "C"})
     elif kind == "json":
         io.write_json(path, {"a": list(range(50)), "b": {"c": 1.5}})
     elif kind == "yaml":
@@ -74,15 +60,10 @@ def test_check_file_passes_a_good_file_and_names_a_truncated_one(tmp_path, kind)
 
 
 def test_a_corrupt_hdf5_chunk_is_found_by_the_deep_check_and_by_reading(tmp_path):
-    import h5py
 
     path = tmp_path / "snapshots.h5"
-    snapshots.write_snapshots(path, [_snapshot(2000)], {"case": "C"})
-    with h5py.File(path) as f:
-        chunk = f["snapshots/000000/x"].id.get_chunk_info(0)
-    with open(path, "r+b") as fh:
-        fh.seek(chunk.byte_offset + chunk.size // 2)
-        fh.write(b"\xde\xad\xbe\xef" * 16)
+    snapshots.write_snapshots(path, [snapshot_record(2000, seed=1)], {"case": "C"})
+    corrupt_hdf5_chunk(path, "snapshots/000000/x")
     io.check_file(path)  # the structure is intact
     with pytest.raises(io.DamagedFileError, match=r"\.h5: unreadable data in /snapshots/000000/x"):
         io.check_file(path, deep=True)
@@ -92,7 +73,7 @@ def test_a_corrupt_hdf5_chunk_is_found_by_the_deep_check_and_by_reading(tmp_path
 
 def test_readers_raise_damaged_file_error(tmp_path):
     h5 = tmp_path / "s.h5"
-    snapshots.write_snapshots(h5, [_snapshot()], {"case": "C"})
+    snapshots.write_snapshots(h5, [snapshot_record(50, seed=1)], {"case": "C"})
     _cut(h5)
     for read in (snapshots.snapshot_count, snapshots.read_snapshot):
         with pytest.raises(io.DamagedFileError, match="not a readable HDF5 file"):
@@ -247,15 +228,10 @@ def _job(tmp_path, inputs: list, rule: str = "fig3_mixing") -> SimpleNamespace:
 
 
 def _corrupt_store(tmp_path):
-    import h5py
 
     path = tmp_path / "results/s/sim/C/snapshots.h5"
-    snapshots.write_snapshots(path, [_snapshot(2000)], {"case": "C"})
-    with h5py.File(path) as f:
-        chunk = f["snapshots/000000/x"].id.get_chunk_info(0)
-    with open(path, "r+b") as fh:
-        fh.seek(chunk.byte_offset + chunk.size // 2)
-        fh.write(b"\xde\xad\xbe\xef" * 16)
+    snapshots.write_snapshots(path, [snapshot_record(2000, seed=1)], {"case": "C"})
+    corrupt_hdf5_chunk(path, "snapshots/000000/x")
     return path
 
 
