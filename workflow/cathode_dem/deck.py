@@ -62,7 +62,7 @@ def render_deck(plan: dict) -> str:
     box = " ".join(_num(v) for v in plan["box"])
     mat = plan["materials"]
     lines = [
-        f"# LIGGGHTS deck of case {plan['case']} (study {plan['study']}), from cathode_dem.deck",
+        f"# LIGGGHTS deck of case {plan['case']} (study {plan['study']}), from its plan.json",
         "# variables: resume restart_in upto restart_out snapshot_out feed_am feed_bc",
         "# a fresh start (resume 0) may prefill the die and filament before feeding starts",
         "atom_modify map array",
