@@ -25,11 +25,12 @@ import tempfile
 from pathlib import Path
 
 import yaml
-from cathode_dem import geometry, runcontrol
 from cathode_dem.config import validate
-from cathode_dem.deck import render_deck
+from cathode_dem.geometry import build as geometry
 from cathode_dem.io import read_json
-from cathode_dem.runplan import build_plan
+from cathode_dem.simulate import runcontrol
+from cathode_dem.simulate.deck import render_deck
+from cathode_dem.simulate.runplan import build_plan
 from common import ROOT, liggghts_version, median, row, timed, write_result
 
 TARGET_OVERHEAD = 0.05

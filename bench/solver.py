@@ -31,7 +31,7 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-from cathode_dem import multigrid, transport, voxels
+from cathode_dem.properties import multigrid, transport, voxels
 from common import ROOT, median, row, timed, versions, write_result
 
 TARGET_AGREEMENT = 0.01
@@ -76,11 +76,11 @@ def section_labels() -> np.ndarray | None:
     geometry = ROOT / "results/default/geometry/geometry.json"
     if not (path.exists() and geometry.exists()):
         return None
-    from cathode_dem import section
     from cathode_dem.io import read_json
-    from cathode_dem.properties import DEFAULT_PARAMS
+    from cathode_dem.properties.electrode import DEFAULT_PARAMS
+    from cathode_dem.section import filament
 
-    sec = section.read_section_h5(path)
+    sec = filament.read_section_h5(path)
     grid = voxels.voxelize(
         sec,
         read_json(geometry)["filament"],

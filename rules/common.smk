@@ -10,7 +10,7 @@ from cathode_dem.config import (
     validate,
 )
 from cathode_dem.io import DamagedFileError
-from cathode_dem.runplan import PLAN_CONFIG_KEYS, cluster_request
+from cathode_dem.simulate.runplan import PLAN_CONFIG_KEYS, cluster_request
 from cathode_dem.stage import describe_damage
 from snakemake.exceptions import WorkflowError
 

@@ -9,10 +9,13 @@
 report: "../report/workflow.rst"
 
 
-from cathode_dem.plotting import targets as figure_targets
-from cathode_dem.plotting.targets import plot_code
+from cathode_dem.figures import targets as figure_targets
 
 FIGURES = f"{RESULTS}/figures"
+# the workflow's own figure code and style file: inputs of every figure rule
+FIGURE_CODE = f"{workflow.basedir}/workflow/cathode_dem/figures"
+PLOT_STYLE = f"{workflow.basedir}/resources/plot_style.mplstyle"
+plot_code = lambda *modules: figure_targets.plot_code(FIGURE_CODE, PLOT_STYLE, *modules)
 FIG_CASES = figure_targets.figure_case_lists(config["figures"], CASE_BY_NAME)
 SWEEPS = figure_targets.sweep_groups(CASES)
 # Every figure, movie and table target (for study_outputs()).

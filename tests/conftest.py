@@ -47,7 +47,7 @@ def reduced_materials(default_config):
 
     Unnamed reductions are the study's (E/1000, nothing else scaled); gravity is the preset's.
     """
-    from cathode_dem import materials as mat
+    from cathode_dem.simulate import materials as mat
 
     f = mat.formulation_from_components(
         default_config["formulation"]["components"], default_config["formulation"]["am_components"]

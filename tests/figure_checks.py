@@ -17,17 +17,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cathode_dem.figures import common
+from cathode_dem.figures.microstructure import cut_open
+from cathode_dem.figures.sweep import SWEEP_PROPERTIES
 from cathode_dem.io import read_json
-from cathode_dem.plotting import common
-from cathode_dem.plotting.microstructure import cut_open
-from cathode_dem.plotting.sweep import SWEEP_PROPERTIES
-from cathode_dem.section import read_section_h5
-from cathode_dem.snapshots import read_snapshot, snapshot_count
+from cathode_dem.section.filament import read_section_h5
+from cathode_dem.simulate.snapshots import read_snapshot, snapshot_count
+from cathode_dem.vocabulary import PARTICLE_PAIRS
 from matplotlib.figure import Figure
 from PIL import Image
 
 Paths = Sequence[str | Path]
-PAIRS = ("AM-AM", "AM-BC", "BC-BC")
 #: What the axis label of each property must name.
 QUANTITY_WORDS = {
     "porosity": "Porosity",
@@ -121,7 +121,7 @@ def check_mixing(fig: Figure, cases: list[dict], snapshots: Paths, structures: P
         assert f"t = {float(snap['time']) * 1e3:.3g} ms" in texts(image)
         assert drawn(image) == len(snap["id"])
         shown = [ln.get_label() for ln in ax.get_lines() if not ln.get_label().startswith("_")]
-        assert shown == [p for p in PAIRS if p in rdf]
+        assert shown == [p for p in PARTICLE_PAIRS if p in rdf]
         for pair in shown:
             line = curve(ax, pair)
             np.testing.assert_allclose(line.get_xdata(), np.asarray(rdf["r"]) * 1e6)

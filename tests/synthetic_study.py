@@ -19,14 +19,17 @@ from types import SimpleNamespace
 from unittest import mock
 
 import numpy as np
-from cathode_dem import geometry, mixing, runcontrol, runplan, snapshots, stage
+from cathode_dem import stage
 from cathode_dem.config import mixing_cell_size, section_end_margin, validate
-from cathode_dem.deck import SNAPSHOT_COLUMNS
+from cathode_dem.geometry import build as geometry
 from cathode_dem.io import write_json
+from cathode_dem.properties import structure
+from cathode_dem.simulate import runcontrol, runplan, snapshots
+from cathode_dem.simulate.deck import SNAPSHOT_COLUMNS
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = ROOT / "workflow" / "scripts"
-TYPES = {"AM": mixing.AM, "BC": mixing.BC}
+TYPES = {"AM": structure.AM, "BC": structure.BC}
 
 
 def run_rule_script(script: str, rule: str, **smk: dict) -> None:
@@ -231,7 +234,7 @@ def simulate_case(
                 "dt_over_hertz": 0.1,
                 "skin_over_travel_min": 10.0,
             },
-            fill_fraction=mixing.fill_fraction(
+            fill_fraction=structure.fill_fraction(
                 snapshots.read_dump(work / dump), plan["fill_region"], plan["free_volume"]
             ),
         )

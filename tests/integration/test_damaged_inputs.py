@@ -122,7 +122,7 @@ def test_the_rebuild_command_rebuilds_a_truncated_snapshot_store(study):
     command = shlex.split(re.search(r"`([^`]+)`$", log.strip())[1])
     assert command[0] == "snakemake"
     snakemake(study, *command[1:], timeout=1800)
-    from cathode_dem.section import read_section_h5
+    from cathode_dem.section.filament import read_section_h5
 
     assert len(read_section_h5(study / RESULTS / "section/C.h5")["ids"]) > 0
     out = snakemake(study, "-n", *SMOKE).stdout

@@ -12,11 +12,12 @@ from pathlib import Path
 
 import pytest
 from cathode_dem.config import validate
-from cathode_dem.plotting import common, fig3_mixing, fig4_filling, microstructure, targets
-from cathode_dem.plotting.fig3_mixing import render_mixing_figure
-from cathode_dem.plotting.fig4_filling import render_filling_figure
-from cathode_dem.plotting.fig7_coordination import render_coordination_figure
-from cathode_dem.plotting.microstructure import render_microstructure_figure
+from cathode_dem.figures import common, fig3_mixing, fig4_filling, microstructure, targets
+from cathode_dem.figures.fig3_mixing import render_mixing_figure
+from cathode_dem.figures.fig4_filling import render_filling_figure
+from cathode_dem.figures.fig7_coordination import render_coordination_figure
+from cathode_dem.figures.microstructure import render_microstructure_figure
+from cathode_dem.vocabulary import FIGURE_NAMES
 from PIL import Image
 
 from tests import figure_checks as fc
@@ -37,12 +38,7 @@ FIGURE_INPUTS = {
 }
 #: Rules of the figures stage (plus the aggregating rule ``all``).
 FIGURE_RULES = {
-    "fig2_geometry",
-    "fig3_mixing",
-    "fig4_filling",
-    "fig5_cohesion",
-    "fig6_speed",
-    "fig7_coordination",
+    *FIGURE_NAMES,
     "sweep_trend",
     "properties_summary",
     "run_summary",
@@ -135,10 +131,10 @@ def test_smoke_study_is_complete(smoke_study):
 @pytest.mark.parametrize(
     "edited, expected",
     [
-        ("workflow/cathode_dem/plotting/fig3_mixing.py", {"fig3_mixing"}),
-        ("workflow/cathode_dem/plotting/microstructure.py", {"fig5_cohesion", "fig6_speed"}),
-        ("workflow/cathode_dem/plotting/common.py", {"fig3_mixing", "fig7_coordination"}),
-        ("workflow/cathode_dem/plotting/style.py", {"fig2_geometry", "fig4_filling"}),
+        ("workflow/cathode_dem/figures/fig3_mixing.py", {"fig3_mixing"}),
+        ("workflow/cathode_dem/figures/microstructure.py", {"fig5_cohesion", "fig6_speed"}),
+        ("workflow/cathode_dem/figures/common.py", {"fig3_mixing", "fig7_coordination"}),
+        ("workflow/cathode_dem/figures/style.py", {"fig2_geometry", "fig4_filling"}),
         ("resources/plot_style.mplstyle", {"fig2_geometry", "fig7_coordination"}),
     ],
 )
@@ -150,7 +146,7 @@ def test_editing_plotting_code_schedules_figure_jobs_only(smoke_study, edited, e
 
 
 def test_figures_rerender_then_report(smoke_study):
-    edit(smoke_study / "workflow/cathode_dem/plotting/common.py")
+    edit(smoke_study / "workflow/cathode_dem/figures/common.py")
     snakemake(smoke_study, "--cores", "2", *SMOKE)
     assert scheduled(smoke_study) == {}
     report = smoke_study / "report.html"

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cathode_dem.geometry import build_geometry, load_lab_parameters, read_stl
-from cathode_dem.meshcheck import rotate
+from cathode_dem.geometry.build import build_geometry, load_lab_parameters, read_stl
+from cathode_dem.geometry.meshcheck import rotate
 
 from tests.conftest import load_config
 

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from cathode_dem import invariance as inv
 from cathode_dem.io import read_json
-from cathode_dem.materials import pair_map
+from cathode_dem.simulate import invariance as inv
+from cathode_dem.simulate.materials import pair_map
 
 from tests.conftest import ROOT
 
@@ -178,8 +178,8 @@ def test_comparison_is_computed_from_the_two_runs(quick) -> None:
 
 def test_with_divisor_keeps_every_static_group_and_moves_inertia() -> None:
     """The sweep's candidate: only inertia against the static forces changes."""
-    from cathode_dem import groups
-    from cathode_dem import materials as mat
+    from cathode_dem.simulate import groups
+    from cathode_dem.simulate import materials as mat
 
     default = inv.preset_configs(ROOT)["default"]
 

@@ -22,8 +22,8 @@ from pathlib import Path
 import psutil
 import pytest
 from cathode_dem.io import read_json
-from cathode_dem.restarts import recorded_restart_defect
-from cathode_dem.runcontrol import SET_ASIDE
+from cathode_dem.simulate.restarts import recorded_restart_defect
+from cathode_dem.simulate.runcontrol import SET_ASIDE
 
 from tests.conftest import ROOT
 from tests.integration.conftest import copy_workflow, snakemake

@@ -4,8 +4,9 @@ import os
 from pathlib import Path
 
 import pytest
-from cathode_dem import deck, geometry, runcontrol, runplan
 from cathode_dem.config import validate
+from cathode_dem.geometry import build as geometry
+from cathode_dem.simulate import deck, runcontrol, runplan
 
 from tests.conftest import ROOT, load_config
 

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cathode_dem import deck, snapshots
 from cathode_dem.io import read_json
-from cathode_dem.runcontrol import CaseRun
+from cathode_dem.simulate import deck, snapshots
+from cathode_dem.simulate.runcontrol import CaseRun
 
 from tests.integration.conftest import SNAKEMAKE, copy_workflow, snakemake
 from tests.integration.test_resume import TARGET, _liggghts_pids, _segments
@@ -89,7 +89,7 @@ def test_sigkill_to_snakemake_then_unlock_and_rerun(tmp_path):
 
 WRITER = """
 import sys, numpy as np
-from cathode_dem import snapshots
+from cathode_dem.simulate import snapshots
 n = 2_000_000
 snap = dict(id=np.arange(n), type=np.ones(n, dtype=np.int8), x=np.random.rand(n, 3),
             v=np.random.rand(n, 3).astype(np.float32), radius=np.ones(n), step=1, time=0.0,

@@ -6,7 +6,8 @@ import math
 import h5py
 import pandas as pd
 import pytest
-from cathode_dem import snapshots
+from cathode_dem.simulate import snapshots
+from cathode_dem.vocabulary import FIGURE_NAMES
 
 from tests.integration.conftest import snakemake
 
@@ -42,14 +43,7 @@ def test_every_stage_wrote_its_outputs(smoke_study):
             f"structure/{case}.json",
         ):
             assert (res / path).stat().st_size > 0, path
-    for fig in (
-        "fig2_geometry",
-        "fig3_mixing",
-        "fig4_filling",
-        "fig5_cohesion",
-        "fig6_speed",
-        "fig7_coordination",
-    ):
+    for fig in FIGURE_NAMES:
         for ext in ("pdf", "png"):
             assert (res / "figures" / f"{fig}.{ext}").stat().st_size > 1000, fig
 

@@ -9,8 +9,8 @@ import time
 
 import pytest
 from cathode_dem import config as config_mod
-from cathode_dem import runplan
 from cathode_dem.config import ConfigError, deep_merge, validate
+from cathode_dem.simulate import runplan
 
 from tests.conftest import ROOT
 
@@ -41,7 +41,7 @@ def test_paper_preset_needs_the_cluster_ceilings():
 def test_dimension_model_matches_the_geometry_job(tmp_path, default_config):
     """The start-up estimate of the extruder equals what rule geometry writes (no meshes)."""
     from cathode_dem import budget
-    from cathode_dem import geometry as geo
+    from cathode_dem.geometry import build as geo
 
     g = default_config["geometry"]
     built = geo.build_geometry(

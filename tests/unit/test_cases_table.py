@@ -3,8 +3,8 @@
 import copy
 
 import pytest
-from cathode_dem import config as config_mod
-from cathode_dem.config import ConfigError, read_cases, validate
+from cathode_dem.cases.table import cases_tsv, read_cases
+from cathode_dem.config import ConfigError, validate
 
 from tests.conftest import ROOT
 
@@ -106,7 +106,7 @@ def test_written_case_table_round_trips_exactly(tmp_path, default_config):
     cases = _validate(tmp_path, default_config, (HEADER + "\n".join(rows) + "\n").encode())
     assert [c["description"] for c in cases] == DESCRIPTIONS
     written = tmp_path / "written.tsv"
-    written.write_bytes(config_mod.cases_tsv(cases).encode("utf-8"))
+    written.write_bytes(cases_tsv(cases).encode("utf-8"))
     again = read_cases(written, _config_without_figures(default_config))
     assert again == cases
-    assert config_mod.cases_tsv(again) == config_mod.cases_tsv(cases)
+    assert cases_tsv(again) == cases_tsv(cases)

@@ -3,8 +3,9 @@
 import math
 
 import pytest
-from cathode_dem import deck, runplan
-from cathode_dem.runplan import feed_schedule
+from cathode_dem.simulate import deck, runplan
+from cathode_dem.simulate.runplan import feed_schedule
+from cathode_dem.vocabulary import FEEDING_STRATEGIES
 
 
 def _plan(config, geometry, feeding, rpm=500.0, cohesion="low"):
@@ -12,7 +13,7 @@ def _plan(config, geometry, feeding, rpm=500.0, cohesion="low"):
     return runplan.build_plan(config, case, geometry)
 
 
-@pytest.mark.parametrize("feeding", runplan.FEEDING_STRATEGIES)
+@pytest.mark.parametrize("feeding", FEEDING_STRATEGIES)
 def test_feed_delivers_the_formulation(default_config, feeding, plan_geometry):
     plan = _plan(default_config, plan_geometry, feeding)
     feed = plan["feed"]
@@ -61,7 +62,7 @@ def test_time_step_is_fraction_of_rayleigh_time(default_config, plan_geometry):
     assert plan["screws"]["screw_right"]["axis"] == [0.1, 0, -0.995]
 
 
-@pytest.mark.parametrize("feeding", runplan.FEEDING_STRATEGIES)
+@pytest.mark.parametrize("feeding", FEEDING_STRATEGIES)
 def test_deck_contains_the_study_model(default_config, feeding, plan_geometry):
     plan = _plan(default_config, plan_geometry, feeding)
     text = deck.render_deck(plan)
@@ -135,7 +136,7 @@ def test_segments_cover_the_revolution_limit_without_an_extra_one(
     assert turns == pytest.approx(sim["max_revolutions"], rel=2e-3)
 
 
-@pytest.mark.parametrize("feeding", runplan.FEEDING_STRATEGIES)
+@pytest.mark.parametrize("feeding", FEEDING_STRATEGIES)
 def test_flood_feed_offers_the_screws_capacity_and_metered_the_fill_time(
     default_config, feeding, plan_geometry
 ):

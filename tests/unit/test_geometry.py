@@ -9,20 +9,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from cathode_dem.geometry import (
+from cathode_dem.geometry.build import (
     DEFAULT_RESOLUTION,
     build_geometry,
     load_lab_parameters,
     read_stl,
 )
-from cathode_dem.io import read_json
-from cathode_dem.meshcheck import (
+from cathode_dem.geometry.meshcheck import (
     GeometryError,
     Mesh,
     RotatingMesh,
     check_screw_clearances,
     mesh_distance,
 )
+from cathode_dem.io import read_json
 from scipy.spatial import cKDTree
 
 from tests.conftest import load_config
@@ -163,7 +163,7 @@ def test_every_mesh_inside_box_with_margin(built: tuple[dict, Path]) -> None:
 
 
 def _rotate(v: np.ndarray, s: dict, angle: float) -> np.ndarray:
-    from cathode_dem.meshcheck import rotate
+    from cathode_dem.geometry.meshcheck import rotate
 
     return rotate(v, np.array(s["origin"]), np.array(s["axis"]), s["sense"] * angle)
 
@@ -460,7 +460,7 @@ def test_rejects_screws_wider_than_the_gap(lab: dict, tmp_path: Path) -> None:
 def test_fig2_shows_this_geometry_and_the_preset_particles(
     built: tuple[dict, Path], tmp_path: Path
 ) -> None:
-    from cathode_dem.plotting.geometry_figure import render_geometry_figure
+    from cathode_dem.figures.geometry_figure import render_geometry_figure
     from matplotlib.image import imread
 
     geo, out = built

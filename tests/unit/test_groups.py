@@ -1,8 +1,8 @@
 """Dimensionless groups: what each reduction law keeps and what it moves."""
 
 import pytest
-from cathode_dem import groups
-from cathode_dem import materials as mat
+from cathode_dem.simulate import groups
+from cathode_dem.simulate import materials as mat
 
 STATIC = (
     "cohesion_number_ced_over_estar",

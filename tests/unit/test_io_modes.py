@@ -6,7 +6,8 @@ import os
 import stat
 
 import pytest
-from cathode_dem import io, snapshots
+from cathode_dem import io
+from cathode_dem.simulate import snapshots
 
 from tests.conftest import snapshot_record
 

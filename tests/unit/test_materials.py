@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from cathode_dem import materials as mat
+from cathode_dem.simulate import materials as mat
 
 
 def test_formulation_matches_the_study_table(default_config):

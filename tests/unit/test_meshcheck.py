@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from cathode_dem.meshcheck import (
+from cathode_dem.geometry.meshcheck import (
     GeometryError,
     Mesh,
     MeshRules,

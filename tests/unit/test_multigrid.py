@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from cathode_dem import multigrid, transport
-from cathode_dem.voxels import AM, BC, PORE
+from cathode_dem.properties import multigrid, transport
+from cathode_dem.properties.voxels import AM, BC, PORE
 
 
 def reference_matrix(sigma: np.ndarray) -> np.ndarray:

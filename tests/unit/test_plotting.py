@@ -11,16 +11,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from cathode_dem.config import validate
-from cathode_dem.plotting import common, fig3_mixing, fig4_filling, microstructure, targets
-from cathode_dem.plotting.fig3_mixing import render_mixing_figure
-from cathode_dem.plotting.fig4_filling import render_filling_figure, view_times
-from cathode_dem.plotting.fig7_coordination import (
+from cathode_dem.figures import common, fig3_mixing, fig4_filling, microstructure, targets
+from cathode_dem.figures.fig3_mixing import render_mixing_figure
+from cathode_dem.figures.fig4_filling import render_filling_figure, view_times
+from cathode_dem.figures.fig7_coordination import (
     coordination_distribution,
     render_coordination_figure,
 )
-from cathode_dem.plotting.microstructure import render_microstructure_figure
-from cathode_dem.plotting.style import TYPE_COLOURS
-from cathode_dem.plotting.sweep import render_sweep_figure
+from cathode_dem.figures.microstructure import render_microstructure_figure
+from cathode_dem.figures.style import TYPE_COLOURS
+from cathode_dem.figures.sweep import render_sweep_figure
+from cathode_dem.vocabulary import FIGURE_NAMES, MOVIES, TYPE_NAMES
 
 from tests import figure_checks as fc
 
@@ -178,7 +179,7 @@ def test_particles_take_their_type_colour():
     x = np.array([[0.0, 0.0, 0.0], [3e-6, 0.0, 0.0]])
     view = common.View(direction=(0.0, 1.0, 0.0), up=(0.0, 0.0, 1.0))
     palette = {t: rgb(c) / np.linalg.norm(rgb(c)) for t, c in TYPE_COLOURS.items()}
-    for name, type_id in common.TYPE_IDS.items():
+    for type_id, name in TYPE_NAMES.items():
         image = common.render_particles(x, [type_id] * 2, [1e-6] * 2, view, size=(200, 120))
         ink = image.reshape(-1, 3).astype(float)
         ink = ink[(ink.min(axis=1) < 240) & (np.linalg.norm(ink, axis=1) > 80)]
@@ -215,12 +216,10 @@ def test_figure_targets_and_sweeps(default_config):
     names = [c["case"] for c in cases]
     out = targets.figure_targets("results/x", names, sweeps, movies=False)
     assert "results/x/figures/sweep_C_rpm.png" in out
-    assert {f"results/x/figures/{f}.pdf" for f in targets.FIGURE_NAMES} <= set(out)
+    assert {f"results/x/figures/{f}.pdf" for f in FIGURE_NAMES} <= set(out)
     assert not any(t.endswith(".gif") for t in out)
     with_movies = targets.figure_targets("results/x", names, {}, movies=True)
-    assert {f"results/x/movies/{n}_{m}.gif" for n in names for m in targets.MOVIES} <= set(
-        with_movies
-    )
+    assert {f"results/x/movies/{n}_{m}.gif" for n in names for m in MOVIES} <= set(with_movies)
 
 
 def test_figure_case_lists_are_the_configured_cases_in_order(default_config):

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
+from cathode_dem.figures import common, movies, tables
 from cathode_dem.io import read_json
-from cathode_dem.plotting import common, movies, tables
-from cathode_dem.snapshots import read_snapshot, snapshot_count
+from cathode_dem.simulate.snapshots import read_snapshot, snapshot_count
 from PIL import Image
 
 #: Cases of the tables (two are enough; their values differ).

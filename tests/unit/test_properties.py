@@ -4,9 +4,9 @@ import json
 
 import numpy as np
 import pytest
-from cathode_dem import properties
 from cathode_dem.io import read_json, write_json
-from cathode_dem.section import extract_section
+from cathode_dem.properties import electrode
+from cathode_dem.section.filament import extract_section
 
 CYL = {"origin": [0.0, 0.0, 0.0], "axis": [0.0, 0.0, -1.0], "radius": 14e-6, "length": 50e-6}
 #: Coarser and quicker than any preset; everything else as the preset sets it.
@@ -43,7 +43,7 @@ def _packing(n, seed, cylinder=CYL):
 
 
 def test_properties_complete_and_json_ready(tmp_path, params):
-    out = properties.compute_properties(_packing(350, seed=1), CYL, params)
+    out = electrode.compute_properties(_packing(350, seed=1), CYL, params)
     for key in (
         "porosity",
         "porosity_percolating",
@@ -94,7 +94,7 @@ def test_blocked_section_reports_null_tortuosity(tmp_path, params):
         "radius": [20e-6],
     }.items():
         section[key] = np.asarray(value)
-    out = properties.compute_properties(section, CYL, params)
+    out = electrode.compute_properties(section, CYL, params)
     assert out["effective_diffusivity"] == 0.0
     assert out["tortuosity_factor"] is None and out["macmullin_number"] is None
     assert out["porosity_percolating"] == 0.0
@@ -105,7 +105,7 @@ def test_blocked_section_reports_null_tortuosity(tmp_path, params):
 
 
 def test_empty_section_is_all_pore(params):
-    out = properties.compute_properties(_packing(0, seed=0), CYL, params)
+    out = electrode.compute_properties(_packing(0, seed=0), CYL, params)
     assert out["porosity"] == out["porosity_exact"] == 1.0
     assert out["tortuosity_factor"] == pytest.approx(1.0, rel=1e-8)
     assert out["electrical_conductivity"] == 0.0
@@ -114,26 +114,26 @@ def test_empty_section_is_all_pore(params):
 
 def test_unknown_parameter_is_rejected():
     with pytest.raises(KeyError, match="voxel_per_bc"):
-        properties.compute_properties(_packing(5, 0), CYL, {"voxel_per_bc": 3})
+        electrode.compute_properties(_packing(5, 0), CYL, {"voxel_per_bc": 3})
 
 
 def test_richardson_recovers_a_known_limit():
     res = [4.0, 8.0, 16.0]
-    fit = properties.richardson_extrapolate(res, [2 + 3 / n**1.5 for n in res])
+    fit = electrode.richardson_extrapolate(res, [2 + 3 / n**1.5 for n in res])
     assert fit["value"] == pytest.approx(2.0, rel=1e-9)
     assert fit["order"] == pytest.approx(1.5, rel=1e-6)
     assert fit["order_source"].startswith("estimated")
-    two = properties.richardson_extrapolate([5.0, 10.0], [2 + 1 / 5, 2 + 1 / 10])
+    two = electrode.richardson_extrapolate([5.0, 10.0], [2 + 1 / 5, 2 + 1 / 10])
     assert two["value"] == pytest.approx(2.0) and two["order_source"] == "assumed"
     study = {"voxels_per_bc_diameter": res, "relative_error": fit["relative_error"]}
-    assert properties.coarsest_resolution(study, 0.05) == 16.0  # errors 0.19, 0.066, 0.023
-    assert properties.coarsest_resolution(study, 0.07) == 8.0
-    assert properties.coarsest_resolution(study, 1e-6) is None
+    assert electrode.coarsest_resolution(study, 0.05) == 16.0  # errors 0.19, 0.066, 0.023
+    assert electrode.coarsest_resolution(study, 0.07) == 8.0
+    assert electrode.coarsest_resolution(study, 1e-6) is None
 
 
 def test_resolution_study_converges():
     cyl = dict(CYL, radius=10e-6, length=30e-6)
-    study = properties.resolution_study(_packing(100, seed=3, cylinder=cyl), cyl, [3, 6, 12])
+    study = electrode.resolution_study(_packing(100, seed=3, cylinder=cyl), cyl, [3, 6, 12])
     tau = study["tortuosity_factor"]
     assert abs(tau[2] - tau[1]) < abs(tau[1] - tau[0])
     errors = study["relative_error"]
@@ -142,14 +142,14 @@ def test_resolution_study_converges():
 
 
 def test_properties_table(tmp_path, params):
-    a = properties.compute_properties(_packing(350, seed=1), CYL, params)
+    a = electrode.compute_properties(_packing(350, seed=1), CYL, params)
     b = dict(a, tortuosity_factor=None)
     write_json(tmp_path / "A.json", a)
     write_json(tmp_path / "B.json", b)
     tsv = tmp_path / "properties.tsv"
-    properties.write_properties_table([tmp_path / "A.json", tmp_path / "B.json"], ["A", "B"], tsv)
+    electrode.write_properties_table([tmp_path / "A.json", tmp_path / "B.json"], ["A", "B"], tsv)
     header, row_a, row_b = (line.split("\t") for line in tsv.read_text().splitlines())
-    assert header[0] == "case" and header[1:] == list(properties.TABLE_KEYS)
+    assert header[0] == "case" and header[1:] == list(electrode.TABLE_KEYS)
     col = header.index("tortuosity_factor")
     assert float(row_a[col]) == a["tortuosity_factor"] and row_b[col] == ""
     assert row_b[0] == "B"

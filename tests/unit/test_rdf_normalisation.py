@@ -1,4 +1,4 @@
-"""The partial RDFs of the extruder contents (``mixing.final_rdfs``) tend to 1 in bulk.
+"""The partial RDFs of the extruder contents (``structure.final_rdfs``) tend to 1 in bulk.
 
 Packings are random sequential addition (RSA) of non-overlapping AM (10 um) and
 BC (5 um) spheres, AM first, equal solid volumes, solid fraction about 0.35: no
@@ -9,12 +9,12 @@ RDFs off at 1.2 (AM-AM, walls) to 1.65 (a dense bed under sparse particles).
 
 import numpy as np
 import pytest
-from cathode_dem import mixing
+from cathode_dem.properties import structure
+from cathode_dem.vocabulary import PARTICLE_PAIRS
 from scipy.spatial import cKDTree
 
 AM_D = 10e-6
 RADII = (5e-6, 2.5e-6)  # AM, BC
-PAIRS = ("AM-AM", "AM-BC", "BC-BC")
 
 
 def rsa(centre_ok, lower, upper, solid_volume, seed, batch=500):
@@ -93,8 +93,8 @@ def cylinder():
 @pytest.mark.parametrize("packing", ["box", "cylinder"])
 def test_uniform_packing_levels_off_at_one(packing, request):
     x, radius = request.getfixturevalue(packing)
-    out = mixing.final_rdfs(snapshot(x, radius), AM_D, 60, seed=0)
-    for pair in PAIRS:
+    out = structure.final_rdfs(snapshot(x, radius), AM_D, 60, seed=0)
+    for pair in PARTICLE_PAIRS:
         assert plateau(out, pair) == pytest.approx(1.0, abs=0.05), pair
     assert 0.3 * len(x) < out["particles_counted"] < len(x)
     assert "bulk" in out["domain"]
@@ -102,7 +102,7 @@ def test_uniform_packing_levels_off_at_one(packing, request):
 
 def test_structure_survives_the_normalisation(box):
     """No overlaps inside contact, a contact peak, finite errors where pairs exist."""
-    out = mixing.final_rdfs(snapshot(*box), AM_D, 60, seed=0)
+    out = structure.final_rdfs(snapshot(*box), AM_D, 60, seed=0)
     r = np.asarray(out["r"])
     for pair, contact in (("AM-AM", 10e-6), ("AM-BC", 7.5e-6), ("BC-BC", 5e-6)):
         g = np.asarray(out[pair], dtype=float)
@@ -115,21 +115,21 @@ def test_structure_survives_the_normalisation(box):
 def test_domain_keeps_off_the_walls(box):
     """Kept cells lie inside the box by more than an AM radius (the AM centres' reach)."""
     x, radius = box
-    domain = mixing.occupied_cells(x, radius, 0.5 * AM_D, margin=AM_D)
+    domain = structure.occupied_cells(x, radius, 0.5 * AM_D, margin=AM_D)
     lo = domain["origin"] + domain["keys"] * domain["cell"]
     assert len(lo) > 0
     assert lo.min() > RADII[0] and (lo + domain["cell"]).max() < 110e-6 - RADII[0]
     assert domain["volume"] == pytest.approx(len(domain["keys"]) * domain["cell"] ** 3)
     assert domain["bulk_solid_fraction"] == pytest.approx(0.35, abs=0.05)
-    ref = mixing.occupied_domain_points(domain, 5000, seed=0)
+    ref = structure.occupied_domain_points(domain, 5000, seed=0)
     assert ref.min() > RADII[0] and ref.max() < 110e-6 - RADII[0]
 
 
 def test_lower_half_filled_box_levels_off_at_one():
     """A free surface at mid-height: the empty upper half is no part of the domain."""
     x, radius = rsa(in_box(55e-6), [0] * 3, [110e-6, 110e-6, 55e-6], 0.35 * 110e-6**2 * 55e-6, 3)
-    out = mixing.final_rdfs(snapshot(x, radius), AM_D, 60, seed=0)
-    for pair in PAIRS:
+    out = structure.final_rdfs(snapshot(x, radius), AM_D, 60, seed=0)
+    for pair in PARTICLE_PAIRS:
         assert plateau(out, pair) == pytest.approx(1.0, abs=0.05), pair
     assert out["domain_volume"] < 110e-6**2 * 55e-6
 
@@ -144,10 +144,10 @@ def test_dense_bed_under_sparse_particles_levels_off_at_one():
     x_gas, r_gas = rsa(in_cylinder(r_cyl, bed_top, top), lo, hi, sparse, 5)
     free = cKDTree(x_bed).query(x_gas)[0] > 7.5e-6  # no overlaps across the bed's top
     x, radius = np.vstack([x_bed, x_gas[free]]), np.concatenate([r_bed, r_gas[free]])
-    out = mixing.final_rdfs(snapshot(x, radius), AM_D, 60, seed=0)
-    for pair in PAIRS:
+    out = structure.final_rdfs(snapshot(x, radius), AM_D, 60, seed=0)
+    for pair in PARTICLE_PAIRS:
         assert plateau(out, pair) == pytest.approx(1.0, abs=0.05), pair
-    domain = mixing.occupied_cells(x, radius, 0.5 * AM_D, margin=AM_D)
+    domain = structure.occupied_cells(x, radius, 0.5 * AM_D, margin=AM_D)
     assert x[domain["inside"], 2].max() < bed_top
     assert domain["inside"].sum() == out["particles_counted"]
 
@@ -156,9 +156,9 @@ def test_too_few_particles_give_no_rdf():
     rng = np.random.default_rng(0)
     x = 100e-6 * rng.random((6, 3))
     radius = np.array([5e-6, 2.5e-6] * 3)
-    out = mixing.final_rdfs(snapshot(x, radius), AM_D, 10, seed=0)
+    out = structure.final_rdfs(snapshot(x, radius), AM_D, 10, seed=0)
     assert len(out["r"]) == 10
-    for pair in PAIRS:
+    for pair in PARTICLE_PAIRS:
         assert all(v is None or v == 0 for v in out[pair]), pair
-    empty = mixing.final_rdfs(snapshot(np.zeros((0, 3)), np.zeros(0)), AM_D, 10, seed=0)
+    empty = structure.final_rdfs(snapshot(np.zeros((0, 3)), np.zeros(0)), AM_D, 10, seed=0)
     assert all(v is None for v in empty["AM-AM"]) and empty["particles_counted"] == 0

@@ -10,8 +10,8 @@ import struct
 
 import numpy as np
 import pytest
-from cathode_dem import restarts, runcontrol
 from cathode_dem.io import read_json, write_json
+from cathode_dem.simulate import restarts, runcontrol
 
 
 def _restart_bytes(atoms_per_rank=(3, 2), header_atoms=None) -> bytes:

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 import pyvista as pv
-from cathode_dem import section as sec
+from cathode_dem.section import filament
 
 CYL = {"origin": [1e-6, -2e-6, 0.0], "axis": [0.0, 0.0, -1.0], "radius": 30e-6, "length": 300e-6}
 
@@ -29,14 +29,14 @@ def _particles(n=2000, seed=0):
 
 def test_frame_is_orthonormal_and_starts_with_axis():
     for axis in ([0, 0, -1], [1, 0, 0], [0.3, -0.4, 0.866]):
-        frame = sec.cylinder_frame({"axis": axis})
+        frame = filament.cylinder_frame({"axis": axis})
         assert np.allclose(frame @ frame.T, np.eye(3))
         assert np.allclose(frame[0], np.asarray(axis) / np.linalg.norm(axis))
 
 
 def test_extract_selects_centres_inside_between_margins():
     p = _particles()
-    out = sec.extract_section(p, CYL, end_margin=20e-6)
+    out = filament.extract_section(p, CYL, end_margin=20e-6)
     x = p["x"] - CYL["origin"]
     s = -x[:, 2]
     inside = np.hypot(x[:, 0], x[:, 1]) <= CYL["radius"]
@@ -52,16 +52,16 @@ def test_extract_selects_centres_inside_between_margins():
 
 def test_extract_rejects_margin_longer_than_half():
     with pytest.raises(ValueError, match="end_margin"):
-        sec.extract_section(_particles(10), CYL, end_margin=150e-6)
+        filament.extract_section(_particles(10), CYL, end_margin=150e-6)
 
 
 def test_h5_round_trip(tmp_path):
     p = _particles()
-    out = sec.extract_section(p, CYL, 10e-6)
+    out = filament.extract_section(p, CYL, 10e-6)
     path = tmp_path / "section" / "C.h5"
-    sec.write_section_h5(path, out, CYL, {"case": "C", "snapshot_step": 1234})
-    back = sec.read_section_h5(path)
-    for key in sec.PARTICLE_KEYS:
+    filament.write_section_h5(path, out, CYL, {"case": "C", "snapshot_step": 1234})
+    back = filament.read_section_h5(path)
+    for key in filament.PARTICLE_KEYS:
         assert np.array_equal(back[key], out[key])
     assert back["cylinder"] == CYL
     assert back["meta"] == {"case": "C", "snapshot_step": 1234}
@@ -72,9 +72,9 @@ def test_h5_round_trip(tmp_path):
 
 
 def test_vtk_point_cloud(tmp_path):
-    out = sec.extract_section(_particles(), CYL, 10e-6)
+    out = filament.extract_section(_particles(), CYL, 10e-6)
     path = tmp_path / "C.vtp"
-    sec.write_section_vtk(path, out)
+    filament.write_section_vtk(path, out)
     cloud = pv.read(path)
     assert cloud.n_points == out["n_selected"] and cloud.n_cells == out["n_selected"]
     assert np.allclose(cloud.points, out["x"], rtol=0, atol=1e-12)
@@ -83,4 +83,4 @@ def test_vtk_point_cloud(tmp_path):
     assert cloud.point_data["velocity"].shape == (out["n_selected"], 3)
     assert [f.name for f in tmp_path.iterdir()] == ["C.vtp"]
     with pytest.raises(ValueError):
-        sec.write_section_vtk(tmp_path / "C.vtk", out)
+        filament.write_section_vtk(tmp_path / "C.vtk", out)

@@ -17,9 +17,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 import yaml
-from cathode_dem import io, snapshots, stage
+from cathode_dem import io, stage
 from cathode_dem.config import preset_configs
-from cathode_dem.geometry import stl_text
+from cathode_dem.geometry.build import stl_text
+from cathode_dem.simulate import snapshots
 
 from tests.conftest import ROOT, corrupt_hdf5_chunk, snapshot_record
 from tests.integration.conftest import SNAKEMAKE, copy_workflow

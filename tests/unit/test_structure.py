@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from cathode_dem import structure
+from cathode_dem.properties import contacts
 
 CYL = {"origin": [0.0, 0.0, 0.0], "axis": [0.0, 0.0, 1.0], "radius": 30e-6, "length": 100e-6}
 
@@ -20,8 +20,8 @@ def _section(x, types, radius, axial_range=(0.0, 100e-6)):
 def test_contact_tolerance():
     x = np.array([[0, 0, 0], [5.05e-6, 0, 0]])
     r = np.array([2.5e-6, 2.5e-6])
-    assert len(structure.contact_pairs(x, r, 0.02)[0]) == 1
-    assert len(structure.contact_pairs(x, r, 0.0)[0]) == 0
+    assert len(contacts.contact_pairs(x, r, 0.02)[0]) == 1
+    assert len(contacts.contact_pairs(x, r, 0.0)[0]) == 0
 
 
 def test_cubic_lattice_of_bc_has_six_contacts_inside():
@@ -29,7 +29,7 @@ def test_cubic_lattice_of_bc_has_six_contacts_inside():
     g = np.arange(-5, 6) * d
     x = np.stack(np.meshgrid(g, g, np.arange(1, 20) * d, indexing="ij"), -1).reshape(-1, 3)
     x = x[np.hypot(x[:, 0], x[:, 1]) < 28e-6]
-    out = structure.coordination_numbers(
+    out = contacts.coordination_numbers(
         _section(x, np.full(len(x), 2), np.full(len(x), d / 2)), CYL
     )
     assert out["bc_coordination_number"] == pytest.approx(6.0)
@@ -47,7 +47,7 @@ def test_all_pair_numbers_match_brute_force():
     x = np.column_stack([rho * np.cos(phi), rho * np.sin(phi), 100e-6 * rng.random(n)])
     types = rng.choice([1, 2], n, p=[0.2, 0.8])
     radius = np.where(types == 1, 5e-6, 2.5e-6)
-    out = structure.coordination_numbers(_section(x, types, radius), CYL, contact_tolerance=0.02)
+    out = contacts.coordination_numbers(_section(x, types, radius), CYL, contact_tolerance=0.02)
     dist = np.linalg.norm(x[:, None] - x[None], axis=-1)
     touch = (dist <= (radius[:, None] + radius[None]) * 1.02) & ~np.eye(n, dtype=bool)
     rho_ok = 30e-6 - rho > 10e-6
@@ -76,12 +76,12 @@ def _in_l_shape(p):
 )
 def test_uniform_points_give_unit_rdf(inside, upper):
     lower = [-30e-6, -30e-6, 0.0] if inside is _in_cylinder else [0.0, 0.0, 0.0]
-    x = structure.uniform_points(inside, lower, upper, 3000, seed=1)
+    x = contacts.uniform_points(inside, lower, upper, 3000, seed=1)
     assert inside(x).all()
     types = np.where(np.arange(3000) < 1000, 1, 2)
-    ref = structure.uniform_points(inside, lower, upper, 30000, seed=2)
+    ref = contacts.uniform_points(inside, lower, upper, 30000, seed=2)
     edges = np.linspace(2e-6, 40e-6, 20)
-    out = structure.partial_rdfs(x, types, edges, ref, reference_centres=3000)
+    out = contacts.partial_rdfs(x, types, edges, ref, reference_centres=3000)
     small_r = out["r"] < 10e-6  # where pair counts are nearly independent
     for name in ("AM-AM", "AM-BC", "BC-BC"):
         g, err = out["g"][name], out["g_stderr"][name]
@@ -98,10 +98,10 @@ def test_uniform_points_in_a_thin_slab_give_unit_rdf(centres):
         return np.all((p >= 0) & (p <= [100e-6, 100e-6, 12e-6]), axis=1)
 
     box = ([0.0] * 3, [100e-6, 100e-6, 12e-6])
-    x = structure.uniform_points(inside, *box, 3000, seed=4)
+    x = contacts.uniform_points(inside, *box, 3000, seed=4)
     types = np.where(np.arange(3000) < 1000, 1, 2)
-    ref = structure.uniform_points(inside, *box, 40000, seed=5)
-    out = structure.partial_rdfs(x, types, np.linspace(2e-6, 36e-6, 18), ref, centres)
+    ref = contacts.uniform_points(inside, *box, 40000, seed=5)
+    out = contacts.partial_rdfs(x, types, np.linspace(2e-6, 36e-6, 18), ref, centres)
     for name in ("AM-AM", "AM-BC", "BC-BC"):
         assert np.all(np.abs(out["g"][name] - 1) < 0.12), name
         assert np.mean(out["g"][name]) == pytest.approx(1.0, abs=0.03), name
@@ -111,8 +111,8 @@ def test_lattice_rdf_has_hole_and_peak():
     d = 5e-6
     g = np.arange(8) * d
     x = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
-    ref = structure.uniform_points(lambda p: np.ones(len(p), bool), [0] * 3, [35e-6] * 3, 20000, 3)
-    out = structure.partial_rdfs(x, np.full(len(x), 2), np.array([1e-6, 4e-6, 4.8e-6, 5.2e-6]), ref)
+    ref = contacts.uniform_points(lambda p: np.ones(len(p), bool), [0] * 3, [35e-6] * 3, 20000, 3)
+    out = contacts.partial_rdfs(x, np.full(len(x), 2), np.array([1e-6, 4e-6, 4.8e-6, 5.2e-6]), ref)
     rdf = out["g"]["BC-BC"]
     assert rdf[0] == 0 and rdf[1] == 0 and rdf[2] > 3
     assert np.isnan(out["g"]["AM-AM"]).all()  # no AM particles
@@ -120,24 +120,24 @@ def test_lattice_rdf_has_hole_and_peak():
 
 def test_uniform_points_needs_a_domain():
     with pytest.raises(ValueError):
-        structure.uniform_points(lambda p: np.zeros(len(p), bool), [0] * 3, [1] * 3, 10, 0)
+        contacts.uniform_points(lambda p: np.zeros(len(p), bool), [0] * 3, [1] * 3, 10, 0)
 
 
 def test_lacey_segregated_and_random():
     rng = np.random.default_rng(4)
     x = rng.random((20000, 3))
     segregated = np.where(x[:, 0] < 0.5, 1, 2)
-    out = structure.lacey_index(x, segregated, cell_size=0.1)
+    out = contacts.lacey_index(x, segregated, cell_size=0.1)
     assert out["lacey_index"] == pytest.approx(0.0, abs=1e-12)
     random = rng.choice([1, 2], len(x), p=[0.3, 0.7])
-    out = structure.lacey_index(x, random, cell_size=0.1)
+    out = contacts.lacey_index(x, random, cell_size=0.1)
     assert out["lacey_index"] == pytest.approx(1.0, abs=0.05)
     assert out["am_fraction"] == pytest.approx(0.3, abs=0.02)
 
 
 def test_mixing_index_is_none_not_a_crash_when_undefined():
     """Sparse snapshots: only one type in the counted cells, or no cell with two particles."""
-    from cathode_dem import mixing
+    from cathode_dem.properties import structure
 
     region = {"zlo": -1.0, "zhi": 1.0}
     # five BC pairs (counted cells) and five AM particles each alone in its cell (not counted)
@@ -149,7 +149,7 @@ def test_mixing_index_is_none_not_a_crash_when_undefined():
         "radius": np.full(15, 2.5e-6),
         "time": 0.0,
     }
-    assert mixing.snapshot_metrics(snap, region, 1e-9, 2e-5)["mixing_index"] is None
+    assert structure.snapshot_metrics(snap, region, 1e-9, 2e-5)["mixing_index"] is None
     # ten particles, each alone in its cell
     lone = {
         "x": np.arange(30).reshape(10, 3) * 1e-3,
@@ -157,4 +157,4 @@ def test_mixing_index_is_none_not_a_crash_when_undefined():
         "radius": np.full(10, 2.5e-6),
         "time": 0.0,
     }
-    assert mixing.snapshot_metrics(lone, region, 1e-9, 2e-5)["mixing_index"] is None
+    assert structure.snapshot_metrics(lone, region, 1e-9, 2e-5)["mixing_index"] is None

@@ -12,7 +12,7 @@ import textwrap
 import time
 from pathlib import Path
 
-from cathode_dem import supervise
+from cathode_dem.simulate import supervise
 
 # A "mpirun": forks a rank into its own process group (as Open MPI does), waits for it.
 # The rank ignores SIGTERM and, if still alive after `delay` s, writes `late` (a file
@@ -38,7 +38,7 @@ DRIVER = textwrap.dedent(
     """
     import sys
     from pathlib import Path
-    from cathode_dem import supervise
+    from cathode_dem.simulate import supervise
     launched = supervise.Launched(
         [sys.executable, "-c", sys.argv[1], sys.argv[2], sys.argv[3]], Path.cwd(), None
     )
@@ -146,7 +146,8 @@ def test_the_launcher_gets_sigterm_when_its_driver_dies(tmp_path):
         [
             sys.executable,
             "-c",
-            "import sys, time; from pathlib import Path; from cathode_dem import supervise;"
+            "import sys, time; from pathlib import Path;"
+            "from cathode_dem.simulate import supervise;"
             "run = supervise.Launched(['sleep', '60'], Path.cwd(), None);"
             "print(run.sid, flush=True); time.sleep(60)",
         ],
@@ -169,7 +170,7 @@ def test_the_launcher_gets_sigterm_when_its_driver_dies(tmp_path):
 
 
 def test_a_new_driver_ends_what_a_dead_one_left_in_the_work_folder(tmp_path):
-    from cathode_dem.runcontrol import CaseRun
+    from cathode_dem.simulate.runcontrol import CaseRun
 
     work = tmp_path / "work"
     work.mkdir()

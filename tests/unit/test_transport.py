@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
-from cathode_dem import transport
-from cathode_dem.voxels import AM, BC, OUTSIDE, PORE
+from cathode_dem.properties import transport
+from cathode_dem.properties.voxels import AM, BC, OUTSIDE, PORE
 
 H = 1e-6
 TOL = 1e-10

@@ -4,8 +4,8 @@ import time
 
 import numpy as np
 import pytest
-from cathode_dem import voxels
-from cathode_dem.section import cylinder_frame, extract_section
+from cathode_dem.properties import voxels
+from cathode_dem.section.filament import cylinder_frame, extract_section
 
 CYL = {"origin": [0.0, 0.0, 0.0], "axis": [0.0, 0.0, -1.0], "radius": 20e-6, "length": 100e-6}
 

@@ -22,10 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from cathode_dem import config as config_mod
-from cathode_dem import geometry as geo
-from cathode_dem import runplan
 from cathode_dem.config import ROOT, ConfigError, derived_error, short_value
-from cathode_dem.meshcheck import GeometryError, Mesh
+from cathode_dem.geometry import build as geo
+from cathode_dem.geometry.meshcheck import GeometryError, Mesh
+from cathode_dem.simulate import runplan
 
 #: Memory of the properties job per voxel of its grid: 909 MB maximum RSS for the
 #: default's 432 x 96 x 96 grid (3.98e6 voxels; BENCHMARKS.md, "study default",

@@ -6,20 +6,17 @@ traceback. The JSON Schema (``config/schema/config.schema.yaml``) checks types,
 ranges and unknown keys; ``check_semantics`` checks what a schema cannot
 (fractions summing to 1, cross-references between sections, values derived from
 several keys, which name the keys the user changed: ``derived_error``);
-``check_lab_parameters`` the lab geometry file; ``read_cases`` the case table,
-read exactly so that ``cases_tsv`` writes it back unchanged. What each case
-will cost is checked from its run plan afterwards (``budget.check``).
+``check_lab_parameters`` the lab geometry file; ``cases.table.read_cases`` the
+case table. What each case will cost is checked from its run plan afterwards
+(``budget.check``).
 """
 
 from __future__ import annotations
 
 import copy
-import csv
 import functools
-import io
 import math
 import re
-import unicodedata
 from pathlib import Path
 
 import jsonschema
@@ -27,10 +24,6 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA_PATH = ROOT / "config" / "schema" / "config.schema.yaml"
-CASE_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,31}$")
-CASE_COLUMNS = ("case", "feeding", "cohesion", "rpm", "description")
-FEEDING = ("premix", "sequential", "side_by_side")
-MAX_RPM = 2000.0
 
 
 class ConfigError(ValueError):
@@ -249,158 +242,6 @@ def check_semantics(config: dict, root: Path = ROOT) -> None:
         )
 
 
-def _read_table(path: Path) -> list[tuple[int, list[str]]]:
-    """The rows of a TSV file with their line numbers: UTF-8 (a byte-order mark is
-    dropped), fields split at every tab, quotes and backslashes kept as written;
-    blank lines are skipped."""
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError as err:
-        raise ConfigError(
-            f"cases = {str(path)!r}: not UTF-8 text ({err.reason} at byte {err.start}); "
-            "save the table as UTF-8"
-        ) from None
-    reader = csv.reader(io.StringIO(text, newline=""), delimiter="\t", quoting=csv.QUOTE_NONE)
-    return [(reader.line_num, row) for row in reader if any(f.strip() for f in row)]
-
-
-def _control_character(text: str) -> str | None:
-    """The first character of ``text`` that is a control or line/paragraph separator."""
-    for ch in text:
-        if unicodedata.category(ch) in ("Cc", "Zl", "Zp"):
-            return ch
-    return None
-
-
-def read_cases(path: Path, config: dict) -> list[dict]:
-    """The case matrix (config/cases.tsv) plus sweeps, validated.
-
-    The table is read exactly (nothing cut, nothing unquoted) so that what rule
-    case_matrix writes back (``cases_tsv``) reads as the same cases; what a TSV
-    cannot hold (a tab or control character in a field) is refused.
-    """
-    if not Path(path).is_file():
-        raise ConfigError(f"cases = {str(path)!r}: file not found")
-    table = _read_table(path)
-    if len(table) < 2:
-        raise ConfigError(f"cases = {str(path)!r}: no cases")
-    header = tuple(table[0][1])
-    if header != CASE_COLUMNS:
-        raise ConfigError(
-            f"{path}: columns are {', '.join(map(repr, header))}; "
-            f"expected {', '.join(map(repr, CASE_COLUMNS))} (tab-separated)"
-        )
-    rows = []
-    for line, fields in table[1:]:
-        if len(fields) > len(CASE_COLUMNS):
-            raise ConfigError(
-                f"{path} line {line}: {len(fields)} tab-separated fields, expected "
-                f"{len(CASE_COLUMNS)} ({', '.join(CASE_COLUMNS)}): a tab inside the "
-                "description? A TSV field cannot hold a tab; write spaces"
-            )
-        if len(fields) < len(CASE_COLUMNS) - 1:
-            raise ConfigError(
-                f"{path} line {line}: {len(fields)} fields, expected {len(CASE_COLUMNS)} "
-                f"({', '.join(CASE_COLUMNS)}) separated by tabs"
-            )
-        row = dict(zip(CASE_COLUMNS, fields, strict=False))
-        for column, value in row.items():
-            bad = _control_character(value)
-            if bad is not None:
-                raise ConfigError(
-                    f"{path} line {line}: {column} = {value!r} holds the control character "
-                    f"U+{ord(bad):04X}; a case table holds printable text only"
-                )
-        rows.append((line, row))
-    cases = [_case(row, path, line, config) for line, row in rows]
-    by_name = {c["case"]: c for c in cases}
-    if len(by_name) != len(cases):
-        names = [c["case"] for c in cases]
-        dup = sorted({n for n in names if names.count(n) > 1})
-        raise ConfigError(f"{path}: duplicate case name {', '.join(map(repr, dup))}")
-    for k, sweep in enumerate(config.get("sweeps", [])):
-        key = f"sweeps.{k}"
-        if sweep["base"] not in by_name:
-            raise ConfigError(
-                f"{key}.base = {sweep['base']!r}: not a case; cases are {', '.join(by_name)}"
-            )
-        for value in sweep["values"]:
-            row = dict(by_name[sweep["base"]])
-            row[sweep["parameter"]] = value
-            row["case"] = f"{sweep['base']}_{sweep['parameter']}{value}".replace(".", "p")
-            row["description"] = f"{sweep['base']} with {sweep['parameter']} = {value}"
-            row["sweep"] = {"base": sweep["base"], "parameter": sweep["parameter"]}
-            case = _case(row, key, None, config)
-            case["sweep"] = row["sweep"]
-            if case["case"] in by_name:
-                raise ConfigError(f"{key}: case {case['case']!r} exists already")
-            by_name[case["case"]] = case
-            cases.append(case)
-    _check_letter_case([c["case"] for c in cases], path)
-    return cases
-
-
-def _check_letter_case(names: list[str], path) -> None:
-    """Refuse names that differ only in letter case: their result folders would collide
-    on case-insensitive file systems (macOS, Windows)."""
-    seen: dict[str, str] = {}
-    for name in names:
-        other = seen.setdefault(name.casefold(), name)
-        if other != name:
-            raise ConfigError(
-                f"{path}: case names {other!r} and {name!r} differ only in letter case; "
-                "they collide on case-insensitive file systems (macOS, Windows): rename one"
-            )
-
-
-def cases_tsv(cases: list[dict]) -> str:
-    """The case matrix as TSV text, as rule case_matrix writes it: ``read_cases`` of it
-    gives the same cases (rpm as its exact float repr, descriptions as read)."""
-
-    def field(case: dict, column: str) -> str:
-        text = repr(float(case[column])) if column == "rpm" else str(case[column])
-        if _control_character(text) is not None:  # a tab or newline would cut the row
-            raise ValueError(f"case {case['case']!r}: {column} = {text!r} cannot be written to TSV")
-        return text
-
-    lines = ["\t".join(CASE_COLUMNS)]
-    lines += ["\t".join(field(case, c) for c in CASE_COLUMNS) for case in cases]
-    return "\n".join(lines) + "\n"
-
-
-def _case(row: dict, source, line: int | None, config: dict) -> dict:
-    where = f"{source}" + (f" line {line}" if line else "")
-    name = str(row.get("case", "")).strip()
-    if not CASE_NAME.match(name):
-        raise ConfigError(
-            f"{where}: case = {name!r}: case names are a letter then letters, digits or _ "
-            "(at most 32; no spaces, path separators or shell characters)"
-        )
-    feeding = str(row["feeding"]).strip()
-    if feeding not in FEEDING:
-        raise ConfigError(f"{where}: feeding = {feeding!r}: must be one of {', '.join(FEEDING)}")
-    cohesion = str(row["cohesion"]).strip()
-    if cohesion not in config["cohesion"]:
-        raise ConfigError(
-            f"{where}: cohesion = {cohesion!r}: must be one of {', '.join(config['cohesion'])}"
-            " (the sets under cohesion: in the config)"
-        )
-    try:
-        rpm = float(row["rpm"])
-    except (TypeError, ValueError):
-        raise ConfigError(f"{where}: rpm = {row['rpm']!r}: must be a number") from None
-    if not (0 < rpm <= MAX_RPM) or math.isnan(rpm):
-        raise ConfigError(f"{where}: rpm = {row['rpm']!r}: must be > 0 and <= {MAX_RPM:g}")
-    return {
-        "case": name,
-        "feeding": feeding,
-        "cohesion": cohesion,
-        "rpm": rpm,
-        # as written: stripping or unquoting would change the text that round-trips
-        "description": str(row.get("description") or ""),
-    }
-
-
 def check_figures(config: dict, case_names: list[str]) -> None:
     """Every case a figure names must exist in the case matrix."""
     for fig, names in config["figures"].items():
@@ -417,7 +258,9 @@ def check_figures(config: dict, case_names: list[str]) -> None:
 def check_lab_parameters(config: dict, root: Path = ROOT) -> dict:
     """The lab-scale extruder file (``geometry.lab_parameters``), checked as rule geometry
     will check it, so a mistake in it stops the workflow at start-up; returns its values."""
-    from cathode_dem import geometry  # numpy and the mesh checks: only needed here
+    from cathode_dem.geometry import (
+        build as geometry,  # numpy and the mesh checks: only needed here
+    )
 
     name = config["geometry"]["lab_parameters"]
     where = f"geometry.lab_parameters = {name!r}"
@@ -439,6 +282,8 @@ def validate(config: dict, root: Path = ROOT) -> list[dict]:
     validate_schema(config)
     check_semantics(config, root)
     check_lab_parameters(config, root)
+    from cathode_dem.cases.table import read_cases
+
     cases = read_cases(Path(root) / config["cases"], config)
     check_figures(config, [c["case"] for c in cases])
     return cases

@@ -3,9 +3,9 @@
 import logging
 
 from cathode_dem import stage
-from cathode_dem.deck import render_deck
 from cathode_dem.io import read_json, write_json, write_text
-from cathode_dem.runplan import build_plan
+from cathode_dem.simulate.deck import render_deck
+from cathode_dem.simulate.runplan import build_plan
 
 
 def main(smk):

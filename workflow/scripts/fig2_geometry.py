@@ -6,7 +6,7 @@ from cathode_dem import stage
 
 
 def main(smk):
-    from cathode_dem.plotting.geometry_figure import render_geometry_figure
+    from cathode_dem.figures.geometry_figure import render_geometry_figure
 
     render_geometry_figure(
         Path(smk.input.geometry).parent,

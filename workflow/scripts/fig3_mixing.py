@@ -1,7 +1,7 @@
 """Rule fig3_mixing: mixing state and partial RDFs of the feeding cases (Fig. 3)."""
 
 from cathode_dem import stage
-from cathode_dem.plotting.fig3_mixing import render_mixing_figure
+from cathode_dem.figures.fig3_mixing import render_mixing_figure
 
 
 def main(smk):

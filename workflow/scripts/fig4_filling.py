@@ -1,7 +1,7 @@
 """Rule fig4_filling: evolution of the extruder filling (Fig. 4)."""
 
 from cathode_dem import stage
-from cathode_dem.plotting.fig4_filling import render_filling_figure
+from cathode_dem.figures.fig4_filling import render_filling_figure
 
 
 def main(smk):

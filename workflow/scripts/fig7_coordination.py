@@ -1,7 +1,7 @@
 """Rule fig7_coordination: BC-BC coordination number distributions (Fig. 7)."""
 
 from cathode_dem import stage
-from cathode_dem.plotting.fig7_coordination import render_coordination_figure
+from cathode_dem.figures.fig7_coordination import render_coordination_figure
 
 
 def main(smk):

@@ -1,7 +1,7 @@
 """Rules fig5_cohesion and fig6_speed: filament microstructures and their properties."""
 
 from cathode_dem import stage
-from cathode_dem.plotting.microstructure import render_microstructure_figure
+from cathode_dem.figures.microstructure import render_microstructure_figure
 
 
 def main(smk):

@@ -1,7 +1,7 @@
 """Rule sweep_trend: every electrode property against the swept parameter."""
 
 from cathode_dem import stage
-from cathode_dem.plotting.sweep import render_sweep_figure
+from cathode_dem.figures.sweep import render_sweep_figure
 
 
 def main(smk):

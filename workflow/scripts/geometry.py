@@ -2,7 +2,8 @@
 
 from pathlib import Path
 
-from cathode_dem import geometry, stage
+from cathode_dem import stage
+from cathode_dem.geometry import build as geometry
 
 
 def main(smk):

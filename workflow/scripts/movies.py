@@ -3,7 +3,7 @@
 import logging
 
 from cathode_dem import stage
-from cathode_dem.plotting import movies
+from cathode_dem.figures import movies
 
 
 def main(smk):

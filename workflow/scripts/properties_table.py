@@ -1,10 +1,11 @@
 """Rule properties_table: all cases' properties in one TSV."""
 
-from cathode_dem import properties, stage
+from cathode_dem import stage
+from cathode_dem.properties import electrode
 
 
 def main(smk):
-    properties.write_properties_table(
+    electrode.write_properties_table(
         list(smk.input.properties), list(smk.params.cases), smk.output.table
     )
 

@@ -2,8 +2,10 @@
 
 import logging
 
-from cathode_dem import section, snapshots, stage
+from cathode_dem import stage
 from cathode_dem.io import read_json
+from cathode_dem.section import filament
+from cathode_dem.simulate import snapshots
 
 
 def main(smk):
@@ -16,14 +18,14 @@ def main(smk):
         "v": final["v"],
         "radius": final["radius"],
     }
-    sec = section.extract_section(particles, cylinder, smk.params.end_margin)
+    sec = filament.extract_section(particles, cylinder, smk.params.end_margin)
     meta = {
         "time": float(final["time"]),
         "step": int(final["step"]),
         "source": str(smk.input.snapshots),
     }
-    section.write_section_h5(smk.output.section, sec, cylinder, meta)
-    section.write_section_vtk(smk.output.vtk, sec)
+    filament.write_section_h5(smk.output.section, sec, cylinder, meta)
+    filament.write_section_vtk(smk.output.vtk, sec)
     logging.info("%d particles in the filament section", len(sec["ids"]))
 
 

@@ -5,8 +5,9 @@ import os
 import shlex
 from pathlib import Path
 
-from cathode_dem import runcontrol, stage
+from cathode_dem import stage
 from cathode_dem.io import read_json
+from cathode_dem.simulate import runcontrol
 
 
 def main(smk):

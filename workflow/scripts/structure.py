@@ -2,8 +2,10 @@
 
 import logging
 
-from cathode_dem import mixing, snapshots, stage
+from cathode_dem import stage
 from cathode_dem.io import read_json, write_json
+from cathode_dem.properties import structure
+from cathode_dem.simulate import snapshots
 
 
 def main(smk):
@@ -16,12 +18,12 @@ def main(smk):
     for index in range(count):
         snap = snapshots.read_snapshot(smk.input.snapshots, index)
         snap["index"] = index
-        series.append(mixing.snapshot_metrics(snap, fill_region, free_volume, cell))
+        series.append(structure.snapshot_metrics(snap, fill_region, free_volume, cell))
     final = snapshots.read_snapshot(smk.input.snapshots, -1)
     record = {
         "case": smk.wildcards.case,
         "snapshots": series,
-        "rdf": mixing.final_rdfs(final, am_d, smk.params.rdf_bins, smk.params.seed),
+        "rdf": structure.final_rdfs(final, am_d, smk.params.rdf_bins, smk.params.seed),
         "mixing_cell_size": cell,
         "units": {"time": "s", "r": "m", "fill_fraction": "-", "mixing_index": "-"},
     }

@@ -1,7 +1,7 @@
 """Rules properties_summary and run_summary: the study's tables (Markdown, LaTeX, HTML)."""
 
 from cathode_dem import stage
-from cathode_dem.plotting import tables
+from cathode_dem.figures import tables
 
 
 def main(smk):

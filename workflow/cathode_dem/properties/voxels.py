@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from cathode_dem.section import local_coordinates
+from cathode_dem.section.filament import local_coordinates
 
 PORE, AM, BC, OUTSIDE = 0, 1, 2, 3
 #: DEM particle type of each solid label.

@@ -10,10 +10,10 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from cathode_dem.figures import common
+from cathode_dem.figures.style import DOUBLE_COLUMN, save_figure, use_style
 from cathode_dem.io import read_json
-from cathode_dem.plotting import common
-from cathode_dem.plotting.style import DOUBLE_COLUMN, save_figure, use_style
-from cathode_dem.snapshots import read_snapshot
+from cathode_dem.simulate.snapshots import read_snapshot
 
 PathLike = str | os.PathLike[str]
 LETTERS = string.ascii_lowercase

@@ -8,7 +8,7 @@ conductance ``2 s``. Only cells of face-connected clusters touching both ends
 enter the system (dead ends and islands carry no flux and would make it
 singular). The SPD system is solved by flexible CG in float64. With one
 conductivity value (the pore problem) it is preconditioned by a K-cycle of
-2 x 2 x 2 aggregation multigrid in float32 (``cathode_dem.multigrid``: the coarse
+2 x 2 x 2 aggregation multigrid in float32 (``cathode_dem.properties.multigrid``: the coarse
 levels are built by summing face conductances, so set-up costs a few array
 passes); with several phases by classical AMG (see ``_preconditioner``). CG stops
 on ``||b - A x|| / ||b|| <= tol``; float64 limits the accuracy to about machine
@@ -30,8 +30,8 @@ import numpy as np
 import pyamg
 from scipy import ndimage
 
-from cathode_dem import multigrid
-from cathode_dem.voxels import AM, BC, OUTSIDE, PORE
+from cathode_dem.properties import multigrid
+from cathode_dem.properties.voxels import AM, BC, OUTSIDE, PORE
 
 METHOD = (
     "flexible CG (float64), preconditioned by a K-cycle of 2x2x2 aggregation multigrid "

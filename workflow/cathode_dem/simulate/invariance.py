@@ -52,15 +52,16 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
-from cathode_dem import materials as mat
 from cathode_dem.config import deep_merge, preset_configs
-from cathode_dem.deck import PAIR_STYLE, _num, _pair_matrix, _per_type
-from cathode_dem.geometry import load_lab_parameters, stl_text
+from cathode_dem.geometry.build import load_lab_parameters, stl_text
+from cathode_dem.geometry.meshcheck import Mesh, check_mesh
 from cathode_dem.io import write_json, write_text
-from cathode_dem.meshcheck import Mesh, check_mesh
-from cathode_dem.section import extract_section
-from cathode_dem.snapshots import read_dump
-from cathode_dem.structure import contact_pairs, coordination_numbers, partial_rdfs
+from cathode_dem.properties.contacts import contact_pairs, coordination_numbers, partial_rdfs
+from cathode_dem.section.filament import extract_section
+from cathode_dem.simulate import materials as mat
+from cathode_dem.simulate.deck import PAIR_STYLE, _num, _pair_matrix, _per_type
+from cathode_dem.simulate.snapshots import read_dump
+from cathode_dem.vocabulary import ATOM_TYPES
 
 #: The metrics whose agreement decides the check, and the tolerance (relative).
 DECIDING_METRICS = ("porosity", "bc_bc_coordination", "am_am_rdf_peak")
@@ -75,7 +76,7 @@ CONTACT_TOLERANCE = 0.02
 FALLBACK_TIP_DIAMETER = 177e-6
 #: LIGGGHTS seeds (primes > 10000).
 SEEDS = {"am": 15485863, "bc": 15485867, "dist": 32452843, "barrel": 49979687, "cone": 67867967}
-WALL_TYPE = mat.ATOM_TYPES["wall"]
+WALL_TYPE = ATOM_TYPES["wall"]
 #: LIGGGHTS rejects a mesh whose coordinates span less than 1e-4 (all components
 #: together): the die exit sits at this height in LIGGGHTS's coordinates, and every
 #: height handed to or read from LIGGGHTS is shifted by it.
@@ -475,7 +476,7 @@ def render_insertion_deck(settings: dict, protocol: Protocol, layout: dict) -> s
     for ptype, key in (("AM", "am"), ("BC", "bc")):
         lines.append(
             f"fix template_{key} all particletemplate/sphere {SEEDS[key]} atom_type "
-            f"{mat.ATOM_TYPES[ptype]} density constant {_num(m['density'][ptype])} "
+            f"{ATOM_TYPES[ptype]} density constant {_num(m['density'][ptype])} "
             f"radius constant {_num(m['diameter'][ptype] / 2)} volume_limit 1e-24"
         )
     lines += [
@@ -535,9 +536,9 @@ def render_motion_deck(
 def write_data(path: Path, snap: dict, box: list[float], densities: dict[str, float]) -> None:
     """A LIGGGHTS ``read_data`` file (atom_style granular) of particles at rest; ``snap`` in the
     module's coordinates, ``box`` in LIGGGHTS's."""
-    density = {mat.ATOM_TYPES[k]: v for k, v in densities.items()}
+    density = {ATOM_TYPES[k]: v for k, v in densities.items()}
     lines = [
-        "LIGGGHTS data file: the compacted plug (cathode_dem.invariance)",
+        "LIGGGHTS data file: the compacted plug (cathode_dem.simulate.invariance)",
         "",
         f"{len(snap['id'])} atoms",
         "3 atom types",

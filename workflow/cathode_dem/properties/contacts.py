@@ -10,9 +10,8 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from scipy.spatial import cKDTree
 
-from cathode_dem.section import local_coordinates
-
-TYPE_NAMES = {1: "AM", 2: "BC"}
+from cathode_dem.section.filament import local_coordinates
+from cathode_dem.vocabulary import ATOM_TYPES, TYPE_NAMES
 
 
 def contact_pairs(
@@ -76,7 +75,8 @@ def coordination_numbers(
             means[f"{name_self}-{name_other}"] = (
                 float(per_type[t_other][sel].mean()) if sel.any() else None
             )
-    bc_numbers = per_type[2][counted & (types == 2)]
+    bc = ATOM_TYPES["BC"]
+    bc_numbers = per_type[bc][counted & (types == bc)]
     return {
         "bc_coordination_number": means["BC-BC"],
         "bc_coordination_distribution": {
@@ -185,7 +185,7 @@ def lacey_index(x: np.ndarray, types: np.ndarray, cell_size: float, min_particle
     ``min_particles`` particles count.
     """
     x = np.asarray(x, dtype=float)
-    is_am = np.asarray(types) == 1
+    is_am = np.asarray(types) == ATOM_TYPES["AM"]
     cell = np.floor((x - x.min(axis=0)) / cell_size).astype(np.int64)
     _, cell_id = np.unique(cell, axis=0, return_inverse=True)
     cell_id = cell_id.ravel()

@@ -10,9 +10,9 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from cathode_dem.figures import common
+from cathode_dem.figures.style import SINGLE_COLUMN, save_figure, use_style
 from cathode_dem.io import read_json
-from cathode_dem.plotting import common
-from cathode_dem.plotting.style import SINGLE_COLUMN, save_figure, use_style
 
 PathLike = str | os.PathLike[str]
 

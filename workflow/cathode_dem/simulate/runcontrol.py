@@ -38,12 +38,13 @@ from pathlib import Path
 
 import numpy as np
 
-from cathode_dem import mixing, restarts, supervise
-from cathode_dem import snapshots as snap_io
-from cathode_dem.deck import THERMO_COLUMNS
 from cathode_dem.io import read_json, write_json
-from cathode_dem.runplan import feed_schedule
-from cathode_dem.structure import contact_pairs
+from cathode_dem.properties import structure
+from cathode_dem.properties.contacts import contact_pairs
+from cathode_dem.simulate import restarts, supervise
+from cathode_dem.simulate import snapshots as snap_io
+from cathode_dem.simulate.deck import THERMO_COLUMNS
+from cathode_dem.simulate.runplan import feed_schedule
 
 log = logging.getLogger(__name__)
 DECK_NAME = "in.liggghts"
@@ -360,7 +361,7 @@ class CaseRun:
                 f"{defect} (is the disk full?); log: {self.workdir / log_file}"
             )
         first, last = rows[0], rows[-1]
-        fill = mixing.fill_fraction(
+        fill = structure.fill_fraction(
             snap_io.read_dump(self.workdir / dump_part), plan["fill_region"], plan["free_volume"]
         )
 

@@ -15,10 +15,11 @@ from collections.abc import Sequence
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
+from cathode_dem.figures import common
+from cathode_dem.figures.style import TYPE_COLOURS
 from cathode_dem.io import atomic_path
-from cathode_dem.plotting import common
-from cathode_dem.plotting.style import TYPE_COLOURS
-from cathode_dem.snapshots import read_snapshot, snapshot_count
+from cathode_dem.simulate.snapshots import read_snapshot, snapshot_count
+from cathode_dem.vocabulary import ATOM_TYPES, PARTICLE_TYPES
 
 PathLike = str | os.PathLike[str]
 FRAME_SIZE = (600, 900)
@@ -79,8 +80,8 @@ def render_filling_movie(
                 snap["x"], snap["type"], snap["radius"], view, scene, _angles(snap), size=FRAME_SIZE
             )
         )
-        n_am = int(np.sum(snap["type"] == common.TYPE_IDS["AM"]))
-        n_bc = int(np.sum(snap["type"] == common.TYPE_IDS["BC"]))
+        n_am = int(np.sum(snap["type"] == ATOM_TYPES["AM"]))
+        n_bc = int(np.sum(snap["type"] == ATOM_TYPES["BC"]))
         notes.append(f"t = {float(snap['time']) * 1e3:.2f} ms   AM {n_am}   BC {n_bc}")
     frames = common.crop_together(frames)
     title = common.case_label(case)
@@ -119,7 +120,8 @@ def track_candidates(snapshots: PathLike, geometry: dict) -> dict[str, int]:
             elif si > reach[pid]:
                 reach[pid] = si
     chosen = {}
-    for name, type_id in common.TYPE_IDS.items():
+    for name in PARTICLE_TYPES:
+        type_id = ATOM_TYPES[name]
         ids = [p for p, t in types.items() if t == type_id]
         fed = [p for p in ids if first[p][0] <= threshold]
         if fed or ids:

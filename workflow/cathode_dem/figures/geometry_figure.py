@@ -13,8 +13,8 @@ import numpy as np
 import pyvista as pv
 from matplotlib.patches import Patch
 
+from cathode_dem.figures.style import DOUBLE_COLUMN, TYPE_COLOURS, save_figure, use_style
 from cathode_dem.io import read_json
-from cathode_dem.plotting.style import DOUBLE_COLUMN, TYPE_COLOURS, save_figure, use_style
 
 pv.OFF_SCREEN = True
 

@@ -11,9 +11,9 @@ run's work folder, so nothing from config reaches the deck as free text.
 
 from __future__ import annotations
 
-from cathode_dem.materials import ATOM_TYPES, pair_map
+from cathode_dem.simulate.materials import pair_map
+from cathode_dem.vocabulary import ATOM_TYPES, MATERIAL_TYPES
 
-TYPE_ORDER = ("AM", "BC", "wall")
 PAIR_STYLE = "model hertz tangential history cohesion sjkr rolling_friction cdt"
 #: Column names of the deck's thermo output, in order (parsed by ``runcontrol``).
 THERMO_COLUMNS = (
@@ -48,12 +48,12 @@ def _num(value: float) -> str:
 
 def _pair_matrix(name: str, values: dict[tuple[str, str], float]) -> str:
     """A ``property/global ... peratomtypepair`` line over AM, BC, wall (row-major)."""
-    flat = [_num(values[(a, b)]) for a in TYPE_ORDER for b in TYPE_ORDER]
+    flat = [_num(values[(a, b)]) for a in MATERIAL_TYPES for b in MATERIAL_TYPES]
     return f"fix m_{name} all property/global {name} peratomtypepair 3 " + " ".join(flat)
 
 
 def _per_type(name: str, values: dict[str, float]) -> str:
-    flat = [_num(values[t]) for t in TYPE_ORDER]
+    flat = [_num(values[t]) for t in MATERIAL_TYPES]
     return f"fix m_{name} all property/global {name} peratomtype " + " ".join(flat)
 
 

@@ -16,10 +16,11 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from cathode_dem.figures import common
+from cathode_dem.figures.style import DOUBLE_COLUMN, save_figure, use_style
 from cathode_dem.io import read_json
-from cathode_dem.plotting import common
-from cathode_dem.plotting.style import DOUBLE_COLUMN, save_figure, use_style
-from cathode_dem.section import local_coordinates, read_section_h5
+from cathode_dem.section.filament import local_coordinates, read_section_h5
+from cathode_dem.vocabulary import ATOM_TYPES
 
 PathLike = str | os.PathLike[str]
 RENDER_SIZE = (1400, 700)  # pixels of one 3D view before cropping
@@ -69,8 +70,8 @@ def render_microstructure_figure(
     letters = iter(string.ascii_lowercase)
     for k, (case, sec) in enumerate(zip(cases, secs, strict=True)):
         ax = fig.add_subplot(left[k])
-        n_am = int(np.sum(sec["types"] == common.TYPE_IDS["AM"]))
-        n_bc = int(np.sum(sec["types"] == common.TYPE_IDS["BC"]))
+        n_am = int(np.sum(sec["types"] == ATOM_TYPES["AM"]))
+        n_bc = int(np.sum(sec["types"] == ATOM_TYPES["BC"]))
         common.image_panel(
             ax,
             renders[k],

@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import math
 
-from cathode_dem import groups
-from cathode_dem import materials as mat
+from cathode_dem.simulate import groups
+from cathode_dem.simulate import materials as mat
+from cathode_dem.vocabulary import FEEDING_INLETS, PARTICLE_TYPES
 
-FEEDING_STRATEGIES = ("premix", "sequential", "side_by_side")
 #: Config sections the plan reads; a change elsewhere never reruns a simulation.
 PLAN_CONFIG_KEYS = (
     "study",
@@ -99,8 +99,8 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     inlets = geometry["inlets"]
     volume_share = {"AM": formulation.am_volume_fraction, "BC": formulation.bc_volume_fraction}
     feed = {}
-    for ptype in mat.PARTICLE_TYPES:
-        inlet = ptype.lower() if strategy == "side_by_side" else "premix"
+    for ptype in PARTICLE_TYPES:
+        inlet = FEEDING_INLETS[strategy][ptype]
         block = inlet_block(inlets[inlet]["block"], feed_cfg, sim.diameter["AM"])
         share = volume_share[ptype]
         if strategy == "sequential":

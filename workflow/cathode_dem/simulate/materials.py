@@ -12,9 +12,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-#: LIGGGHTS atom types, fixed across the project.
-ATOM_TYPES = {"AM": 1, "BC": 2, "wall": 3}
-PARTICLE_TYPES = ("AM", "BC")
+from cathode_dem.vocabulary import MATERIAL_TYPES, PARTICLE_TYPES
+
 #: The stiffness divisor the study used; CED values in config refer to it.
 STUDY_STIFFNESS_DIVISOR = 1000.0
 
@@ -152,7 +151,7 @@ def simulated_materials(
     cohesion_scale = (STUDY_STIFFNESS_DIVISOR / divisor) ** exponent
     densities = {"AM": formulation.am_density, "BC": formulation.bc_density}
     ced = {pair: value * cohesion_scale for pair, value in pair_map(cohesion).items()}
-    moduli = {k: float(materials[k]["youngs_modulus"]) / divisor for k in (*PARTICLE_TYPES, "wall")}
+    moduli = {k: float(materials[k]["youngs_modulus"]) / divisor for k in MATERIAL_TYPES}
     if cap is not None:
         ceiling = float(cap) * min(moduli[k] for k in PARTICLE_TYPES)
         moduli = {k: min(e, ceiling) for k, e in moduli.items()}
@@ -160,7 +159,7 @@ def simulated_materials(
         diameter={k: float(materials[k]["diameter"]) for k in PARTICLE_TYPES},
         density={k: densities[k] * density_factor for k in PARTICLE_TYPES},
         youngs_modulus=moduli,
-        poisson_ratio={k: float(materials[k]["poisson_ratio"]) for k in (*PARTICLE_TYPES, "wall")},
+        poisson_ratio={k: float(materials[k]["poisson_ratio"]) for k in MATERIAL_TYPES},
         cohesion_energy_density=ced,
         gravity=float(gravity) * gravity_factor,
         stiffness_divisor=divisor,

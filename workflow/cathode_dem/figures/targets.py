@@ -4,24 +4,19 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-PLOTTING = "workflow/cathode_dem/plotting"
-#: The style inputs of every figure rule (editing them reruns figures only).
-PLOT_STYLE = (f"{PLOTTING}/style.py", f"{PLOTTING}/common.py", "resources/plot_style.mplstyle")
-#: The figure targets study_outputs() lists, in the study's order.
-FIGURE_NAMES = (
-    "fig2_geometry",
-    "fig3_mixing",
-    "fig4_filling",
-    "fig5_cohesion",
-    "fig6_speed",
-    "fig7_coordination",
-)
-MOVIES = ("filling", "trajectory")
+from cathode_dem.vocabulary import FIGURE_NAMES, MOVIES
+
+#: The figure modules every figure rule imports (editing them reruns figures only).
+SHARED_MODULES = ("style", "common")
 
 
-def plot_code(*modules: str) -> list[str]:
-    """The style files and the named plotting modules (paths from the repository root)."""
-    return [*PLOT_STYLE, *(f"{PLOTTING}/{m}.py" for m in modules)]
+def plot_code(package: str, style_file: str, *modules: str) -> list[str]:
+    """The style file, the shared and the named modules of the figures package ``package``.
+
+    The rules pass the paths of the workflow's own copy (under ``workflow.basedir``), so
+    an edit to the code a figure is drawn with reruns that figure.
+    """
+    return [style_file, *(f"{package}/{m}.py" for m in (*SHARED_MODULES, *modules))]
 
 
 def figure_case_lists(figures: dict, case_by_name: dict[str, dict]) -> dict[str, list[dict]]:

@@ -18,8 +18,7 @@ import numpy as np
 import yaml
 
 from cathode_dem.config import yaml_text_hint
-from cathode_dem.io import write_json, write_text
-from cathode_dem.meshcheck import (
+from cathode_dem.geometry.meshcheck import (
     GeometryError,
     Mesh,
     MeshRules,
@@ -28,6 +27,8 @@ from cathode_dem.meshcheck import (
     check_mesh,
     check_screw_clearances,
 )
+from cathode_dem.io import write_json, write_text
+from cathode_dem.vocabulary import FEEDING_INLETS
 
 #: Lab parameters that are lengths (m); all are multiplied by the scale factor.
 LENGTH_KEYS = (
@@ -75,7 +76,10 @@ TOP_CONE_MAX_THROAT_SHARE = 0.5
 TOP_CONE_FLIGHT_END_HEIGHT = 0.3
 WALL_MESHES = ("barrel", "die", "throat", "lid", "filament")
 SCREWS = ("screw_left", "screw_right")
-FEEDING_STRATEGIES = {"premix": ["premix"], "sequential": ["premix"], "side_by_side": ["am", "bc"]}
+#: The inlets each feeding strategy feeds through, as geometry.json lists them.
+FEEDING_STRATEGIES = {
+    strategy: list(dict.fromkeys(inlets.values())) for strategy, inlets in FEEDING_INLETS.items()
+}
 
 
 # -- parameters ------------------------------------------------------------------------

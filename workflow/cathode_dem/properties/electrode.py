@@ -12,8 +12,9 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.optimize import brentq
 
-from cathode_dem import structure, transport, voxels
 from cathode_dem.io import read_json, write_text
+from cathode_dem.properties import contacts, transport, voxels
+from cathode_dem.vocabulary import ATOM_TYPES, PARTICLE_TYPES
 
 #: Parameters of :func:`compute_properties` and their defaults.
 DEFAULT_PARAMS = {
@@ -189,7 +190,7 @@ def compute_properties(section: dict, cylinder: dict, params: dict) -> dict:
     )
     if elec.percolating_cells == 0:
         notes.append("no solid path connects the two ends: electrical conductivity 0")
-    coord = structure.coordination_numbers(section, cylinder, p["contact_tolerance"])
+    coord = contacts.coordination_numbers(section, cylinder, p["contact_tolerance"])
     if coord["bc_coordination_number"] is None:
         notes.append("no BC particle far enough from the section boundary: no coordination number")
     types = np.asarray(section["types"])
@@ -222,7 +223,7 @@ def compute_properties(section: dict, cylinder: dict, params: dict) -> dict:
         },
         "solver_method": {"diffusion": pore["result"].method, "electrical": elec.method},
         "n_particles": int(types.size),
-        "n_particles_by_type": {"AM": int((types == 1).sum()), "BC": int((types == 2).sum())},
+        "n_particles_by_type": {t: int((types == ATOM_TYPES[t]).sum()) for t in PARTICLE_TYPES},
         "resolution_study": None,
         "params": p,
         "units": UNITS,

@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from cathode_dem import structure
+from cathode_dem.properties import contacts
+from cathode_dem.vocabulary import ATOM_TYPES
 
-AM, BC = 1, 2
+AM, BC = ATOM_TYPES["AM"], ATOM_TYPES["BC"]
 
 
 def occupied_cells(
@@ -123,7 +124,7 @@ def snapshot_metrics(snap: dict, fill_region: dict, free_volume: float, cell: fl
     }
     if inside.sum() >= 10 and 0 < np.sum(types[inside] == AM) < inside.sum():
         try:
-            lacey = structure.lacey_index(x[inside], types[inside], cell)["lacey_index"]
+            lacey = contacts.lacey_index(x[inside], types[inside], cell)["lacey_index"]
         except ValueError:  # no cell holds two particles: too sparse to say
             lacey = None
         # None also when the counted cells hold one type only (the index is undefined)
@@ -150,7 +151,7 @@ def final_rdfs(
     inside = domain["inside"]
     n_ref = min(200000, max(50000, 4 * int(inside.sum())))
     reference = occupied_domain_points(domain, n_ref, seed)
-    rdf = structure.partial_rdfs(
+    rdf = contacts.partial_rdfs(
         x[inside], types[inside], r_edges, reference, reference_centres=20000
     )
     description = (

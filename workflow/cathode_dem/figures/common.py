@@ -18,11 +18,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Patch
 
+from cathode_dem.figures.style import SINGLE_COLUMN, TYPE_COLOURS, save_figure, use_style
 from cathode_dem.io import read_json
-from cathode_dem.plotting.style import SINGLE_COLUMN, TYPE_COLOURS, save_figure, use_style
+from cathode_dem.vocabulary import ATOM_TYPES, PARTICLE_TYPES
 
-#: LIGGGHTS atom types of the two powders.
-TYPE_IDS = {"AM": 1, "BC": 2}
 #: Colours of cases (Okabe-Ito and Tol, colour-blind safe, never the AM or BC colour).
 CASE_PALETTE = ("#009E73", "#CC79A7", "#56B4E9", "#D55E00", "#882255", "#999933")
 #: Line styles, markers and hatches of the cases within one figure (distinct without colour).
@@ -182,7 +181,7 @@ def _cylinder_bounds(cylinder: dict) -> tuple[float, ...]:
 
 def section_view(cylinder: dict, zoom: float = 1.0) -> View:
     """Look at the filament section from the side, its axis horizontal, a little from above."""
-    from cathode_dem.section import cylinder_frame
+    from cathode_dem.section.filament import cylinder_frame
 
     e0, e1, e2 = cylinder_frame(cylinder)
     direction = _normal(-e1 - 0.35 * e2)
@@ -247,7 +246,8 @@ def _add_particles(plotter, x, types, radius) -> None:
     x = np.asarray(x, dtype=float).reshape(-1, 3)
     types = np.asarray(types).reshape(-1)
     radius = np.asarray(radius, dtype=float).reshape(-1)
-    for name, type_id in TYPE_IDS.items():
+    for name in PARTICLE_TYPES:
+        type_id = ATOM_TYPES[name]
         sel = types == type_id
         if not sel.any():
             continue

@@ -17,7 +17,7 @@ import h5py
 import numpy as np
 
 from cathode_dem.io import atomic_path, open_hdf5
-from cathode_dem.snapshots import write_particles_vtk
+from cathode_dem.simulate.snapshots import write_particles_vtk
 
 #: Arrays of a particle set, in the order they are stored.
 PARTICLE_KEYS = ("ids", "types", "x", "v", "radius")

@@ -2,7 +2,7 @@
 
 Every reduction that makes a run affordable moves some of them; ``reduction_report``
 records them in each plan (and so in run.json), ``group_table`` compares presets
-with the physical system (docs/model.md; ``python -m cathode_dem.groups``).
+with the physical system (docs/model.md; ``python -m cathode_dem.simulate.groups``).
 """
 
 from __future__ import annotations
@@ -12,7 +12,8 @@ import tempfile
 from pathlib import Path
 
 from cathode_dem import config as config_mod
-from cathode_dem import materials as mat
+from cathode_dem.cases.table import read_cases
+from cathode_dem.simulate import materials as mat
 
 #: The physical system, for comparison: unreduced moduli, density and gravity, and the
 #: SJKR pull-off force of the study's contacts (CED scaled with exponent 2/3).
@@ -165,14 +166,14 @@ def group_configs(root: Path) -> dict[str, dict]:
 
 def group_table(root: Path) -> str:
     """Markdown table of the governing groups for the physical system and each preset."""
-    from cathode_dem import geometry as geo
-    from cathode_dem import runplan  # imports this module
+    from cathode_dem.geometry import build as geo
+    from cathode_dem.simulate import runplan  # imports this module
 
     configs = group_configs(root)
     plans: dict[str, dict[str, dict]] = {}
     cost: dict[str, dict] = {}
     for name, cfg in configs.items():
-        cases = {c["case"]: c for c in config_mod.read_cases(Path(root) / cfg["cases"], cfg)}
+        cases = {c["case"]: c for c in read_cases(Path(root) / cfg["cases"], cfg)}
         g = cfg["geometry"]
         with tempfile.TemporaryDirectory() as tmp:
             geometry = geo.build_geometry(
@@ -217,4 +218,4 @@ def group_table(root: Path) -> str:
 
 
 if __name__ == "__main__":
-    print(group_table(Path(__file__).resolve().parents[2]))
+    print(group_table(config_mod.ROOT))

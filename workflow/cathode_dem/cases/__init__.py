@@ -1,0 +1,1 @@
+"""Stage cases (rules/cases.smk): the case table and its sweeps."""
