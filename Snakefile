@@ -4,8 +4,6 @@
 # properties and structure -> figures. Run `snakemake --cores 2` for the default
 # study; presets: `--configfile config/smoke.yaml` or `config/paper.yaml`.
 
-import sys
-
 from snakemake.utils import min_version
 
 min_version("9.0")
@@ -31,6 +29,14 @@ localrules:
     properties_table,
     properties_summary,
     run_summary,
+
+
+def study_outputs():
+    """Everything the study produces: per-case results, tables, figures and movies."""
+    outputs = [f"{RESULTS}/cases.tsv", f"{RESULTS}/properties.tsv"]
+    outputs += expand(f"{RESULTS}/sim/{{case}}/run.json", case=CASE_NAMES)
+    outputs += expand(f"{RESULTS}/structure/{{case}}.json", case=CASE_NAMES)
+    return outputs + figure_outputs()
 
 
 rule all:

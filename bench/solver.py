@@ -76,16 +76,17 @@ def section_labels() -> np.ndarray | None:
     geometry = ROOT / "results/default/geometry/geometry.json"
     if not (path.exists() and geometry.exists()):
         return None
+    from cathode_dem.config import preset_configs
     from cathode_dem.io import read_json
-    from cathode_dem.properties.electrode import DEFAULT_PARAMS
     from cathode_dem.section import filament
 
+    default = preset_configs(ROOT)["default"]
     sec = filament.read_section_h5(path)
     grid = voxels.voxelize(
         sec,
         read_json(geometry)["filament"],
-        DEFAULT_PARAMS["voxels_per_bc_diameter"],
-        DEFAULT_PARAMS["bc_diameter"],
+        default["properties"]["voxels_per_bc_diameter"],
+        default["materials"]["BC"]["diameter"],
     )
     return grid.labels
 

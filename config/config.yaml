@@ -22,7 +22,7 @@ cases: config/cases.tsv
 sweeps: []
 
 formulation:
-  # Experimental formulation (MODEL.md). AM = LiFePO4; BC = polypropylene + carbon nanofibres.
+  # Experimental formulation (docs/model.md). AM = LiFePO4; BC = polypropylene + carbon nanofibres.
   components:
     LFP: {density: 3510.0, mass_fraction: 0.65}  # LiFePO4, 3.51 g/cm3
     PP: {density: 900.0, mass_fraction: 0.28}  # polypropylene binder, 0.90 g/cm3
@@ -31,7 +31,7 @@ formulation:
 
 materials:
   AM:
-    diameter: 10.0e-6  # LFP agglomerates (MODEL.md)
+    diameter: 10.0e-6  # LFP agglomerates (docs/model.md)
     # LiFePO4 first-principles elastic constants: E ~ 125 GPa, nu 0.25-0.3
     # (Maxisch & Ceder, Phys. Rev. B 73, 174112, 2006).
     youngs_modulus: 1.25e+11
@@ -44,7 +44,7 @@ materials:
     youngs_modulus: 5.0e+8
     poisson_ratio: 0.45
   wall:
-    # Stainless steel X39CrMo17-1 (MODEL.md).
+    # Stainless steel X39CrMo17-1 (docs/model.md).
     youngs_modulus: 2.0e+11
     poisson_ratio: 0.28
 
@@ -204,6 +204,8 @@ structure:
   mixing_cell_am_diameters: 2.0
 
 properties:
+  # 8 voxels per BC diameter (0.625 um; 16 per AM diameter): the finest grid whose two
+  # transport solves fit 2 min and 2 GB for a 60 um x 300 um filament on one core.
   voxels_per_bc_diameter: 8
   # Relative residual at which the transport solves stop. Fluxes come from the
   # dissipation of the computed potential, whose error is quadratic in the
@@ -215,9 +217,19 @@ properties:
   # nanofibres (percolated CNF/PP composites: ~1-10 S/m).
   conductivity_am: 1.0e-7
   conductivity_bc: 1.0
+  # Gaps up to 2 % of r_i + r_j (0.1 um for BC-BC) count as contacts: above the
+  # round-off of dumped positions and the small separations of rebounding soft
+  # spheres, far below the next-neighbour shell (~ one diameter away).
   contact_tolerance: 0.02
+  # Points of the Monte Carlo porosity of the exact spheres: standard error ~1e-3
+  # at porosity 0.4 (sqrt(p (1 - p) / n)), beside the voxel porosity.
   monte_carlo_points: 200000
+  # Tortuosity factor again at these voxels per BC diameter and Richardson-extrapolated
+  # (null: only the resolution above); the extra solves at 4 and 6 are cheap.
   resolution_study: [4, 6, 8]
+  # Relative tortuosity-factor error, against the extrapolated value, that the coarsest
+  # acceptable resolution (properties JSON: coarsest_within_tolerance) may have.
+  resolution_tolerance: 0.05
 
 # What one case may cost, checked before any job from each case's run plan (the
 # geometry's dimensions without meshes): `snakemake -n` prints every prediction and

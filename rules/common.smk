@@ -1,5 +1,6 @@
 # Validation of config, lab geometry and case matrix, then of every case's predicted
 # cost against limits (before any job, and before any results/ folder), and path helpers.
+import sys
 from pathlib import Path
 
 from cathode_dem import budget
@@ -36,17 +37,6 @@ ENV = "../envs/cathode-dem.yaml"
 
 wildcard_constraints:
     case="|".join(CASE_NAMES),
-
-
-def study_outputs():
-    """Everything the study produces: per-case results, tables, figures and movies.
-
-    Called by rule all only, after rules/figures.smk has defined figure_outputs.
-    """
-    outputs = [f"{RESULTS}/cases.tsv", f"{RESULTS}/properties.tsv"]
-    outputs += expand(f"{RESULTS}/sim/{{case}}/run.json", case=CASE_NAMES)
-    outputs += expand(f"{RESULTS}/structure/{{case}}.json", case=CASE_NAMES)
-    return outputs + figure_outputs()
 
 
 def plan_config():

@@ -212,7 +212,7 @@ properties:
     type: object
     additionalProperties: false
     required: [voxels_per_bc_diameter, solver_tolerance, conductivity_am, conductivity_bc,
-               contact_tolerance, monte_carlo_points]
+               contact_tolerance, monte_carlo_points, resolution_study, resolution_tolerance]
     properties:
       voxels_per_bc_diameter: {type: number, minimum: 1, maximum: 64}
       solver_tolerance: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3}
@@ -224,6 +224,7 @@ properties:
         oneOf:
           - {type: "null"}
           - {type: array, minItems: 2, maxItems: 4, items: {type: number, minimum: 1, maximum: 64}}
+      resolution_tolerance: {type: number, exclusiveMinimum: 0, maximum: 1}
   limits:
     type: object
     additionalProperties: false

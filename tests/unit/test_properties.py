@@ -112,9 +112,12 @@ def test_empty_section_is_all_pore(params):
     assert any("no solid path" in note for note in out["notes"])
 
 
-def test_unknown_parameter_is_rejected():
-    with pytest.raises(KeyError, match="voxel_per_bc"):
-        electrode.compute_properties(_packing(5, 0), CYL, {"voxel_per_bc": 3})
+def test_unknown_or_missing_parameter_is_rejected(params):
+    with pytest.raises(KeyError, match="unknown \\['voxel_per_bc'\\]"):
+        electrode.compute_properties(_packing(5, 0), CYL, {**params, "voxel_per_bc": 3})
+    without_seed = {k: v for k, v in params.items() if k != "seed"}
+    with pytest.raises(KeyError, match="missing \\['seed'\\]"):
+        electrode.compute_properties(_packing(5, 0), CYL, without_seed)
 
 
 def test_richardson_recovers_a_known_limit():
@@ -131,9 +134,12 @@ def test_richardson_recovers_a_known_limit():
     assert electrode.coarsest_resolution(study, 1e-6) is None
 
 
-def test_resolution_study_converges():
+def test_resolution_study_converges(params):
     cyl = dict(CYL, radius=10e-6, length=30e-6)
-    study = electrode.resolution_study(_packing(100, seed=3, cylinder=cyl), cyl, [3, 6, 12])
+    packing = _packing(100, seed=3, cylinder=cyl)
+    study = electrode.resolution_study(
+        packing, cyl, [3, 6, 12], params["bc_diameter"], params["solver_tolerance"]
+    )
     tau = study["tortuosity_factor"]
     assert abs(tau[2] - tau[1]) < abs(tau[1] - tau[0])
     errors = study["relative_error"]

@@ -16,26 +16,21 @@ from cathode_dem.io import read_json, write_text
 from cathode_dem.properties import contacts, transport, voxels
 from cathode_dem.vocabulary import ATOM_TYPES, PARTICLE_TYPES
 
-#: Parameters of :func:`compute_properties` and their defaults.
-DEFAULT_PARAMS = {
-    # 8 voxels per BC diameter (0.625 um; 16 per AM diameter): the finest grid whose
-    # two solves fit 2 min and 2 GB for a 60 um x 300 um filament on one core.
-    "voxels_per_bc_diameter": 8.0,
-    "bc_diameter": 5e-6,  # MODEL.md
-    "solver_tolerance": 1e-6,  # relative residual; dissipation flux error ~1e-9 (quadratic)
-    # Carbon-free LiFePO4 conducts ~1e-9 S/cm (Chung, Bloking, Chiang, Nat. Mater. 2002).
-    "conductivity_am": 1e-7,
-    # Percolated carbon-nanofibre/PP composites (~10 vol% CNF): order 1-10 S/m.
-    "conductivity_bc": 1.0,
-    # Gaps up to 2 % of r_i + r_j (0.1 um for BC-BC) count as contacts: above the
-    # round-off of dumped positions and the small separations of rebounding soft
-    # spheres, far below the next-neighbour shell (~ one diameter away).
-    "contact_tolerance": 0.02,
-    "monte_carlo_points": 1_000_000,  # standard error ~5e-4 at porosity 0.4
-    "seed": 0,
-    "resolution_study": None,  # e.g. [4, 6, 8]: adds the pore solves at 4 and 6
-    "resolution_tolerance": 0.05,  # relative tau error accepted by coarsest_resolution
-}
+#: The parameters of :func:`compute_properties`: config's ``properties`` section plus
+#: ``bc_diameter`` (``materials.BC.diameter``) and ``seed`` (``study.seed``). Their values
+#: and the reasoning for them live in config/config.yaml, nowhere else.
+PARAMETERS = (
+    "voxels_per_bc_diameter",
+    "bc_diameter",
+    "solver_tolerance",
+    "conductivity_am",
+    "conductivity_bc",
+    "contact_tolerance",
+    "monte_carlo_points",
+    "seed",
+    "resolution_study",
+    "resolution_tolerance",
+)
 
 UNITS = {
     "porosity": "1 (fraction of the cylinder volume)",
@@ -69,12 +64,14 @@ TABLE_KEYS = (
 
 
 def _params(params: dict) -> dict:
-    unknown = set(params) - set(DEFAULT_PARAMS)
-    if unknown:
+    """``params`` in the order of :data:`PARAMETERS`, all present and nothing else."""
+    unknown, missing = set(params) - set(PARAMETERS), set(PARAMETERS) - set(params)
+    if unknown or missing:
         raise KeyError(
-            f"unknown property parameters {sorted(unknown)}; allowed {sorted(DEFAULT_PARAMS)}"
+            f"property parameters: unknown {sorted(unknown)}, missing {sorted(missing)}; "
+            f"expected {list(PARAMETERS)}"
         )
-    return {**DEFAULT_PARAMS, **params}
+    return {key: params[key] for key in PARAMETERS}
 
 
 def richardson_extrapolate(
@@ -114,8 +111,8 @@ def resolution_study(
     particles: dict,
     cylinder: dict,
     resolutions: Sequence[float],
-    bc_diameter: float = DEFAULT_PARAMS["bc_diameter"],
-    solver_tolerance: float = DEFAULT_PARAMS["solver_tolerance"],
+    bc_diameter: float,
+    solver_tolerance: float,
     assumed_order: float = 1.0,
     precomputed: dict[float, dict] | None = None,
 ) -> dict:
