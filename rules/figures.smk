@@ -2,8 +2,9 @@
 #
 # Which cases each figure compares comes from config["figures"]; an empty list
 # renders a placeholder figure that says so (the targets of study_outputs()
-# stay the same for every config). The plotting code and the style file are
-# inputs of every figure rule, so editing them reruns figures, never simulations.
+# stay the same for every config). The code a figure is drawn with (its module,
+# the figure modules that imports and the style file) is an input of its rule, so
+# editing it reruns the figures drawn with it, never simulations.
 
 
 report: "../report/workflow.rst"
@@ -12,10 +13,10 @@ report: "../report/workflow.rst"
 from cathode_dem.figures import targets as figure_targets
 
 FIGURES = f"{RESULTS}/figures"
-# the workflow's own figure code and style file: inputs of every figure rule
+# the workflow's own figure code and style file: the code inputs of each figure rule
 FIGURE_CODE = f"{workflow.basedir}/workflow/cathode_dem/figures"
 PLOT_STYLE = f"{workflow.basedir}/resources/plot_style.mplstyle"
-plot_code = lambda *modules: figure_targets.plot_code(FIGURE_CODE, PLOT_STYLE, *modules)
+plot_code = lambda module: figure_targets.plot_code(FIGURE_CODE, PLOT_STYLE, module)
 FIG_CASES = figure_targets.figure_case_lists(config["figures"], CASE_BY_NAME)
 SWEEPS = figure_targets.sweep_groups(CASES)
 # Every figure, movie and table target (for study_outputs()).

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cathode_dem.figures import common
+from cathode_dem.figures import property_axes, render3d
 from cathode_dem.figures.microstructure import cut_open
 from cathode_dem.figures.sweep import SWEEP_PROPERTIES
 from cathode_dem.io import read_json
@@ -41,7 +41,7 @@ QUANTITY_WORDS = {
 
 def stamp_renders(monkeypatch: pytest.MonkeyPatch) -> None:
     """Make every 3D render carry the number of particles it drew in its corner pixel."""
-    real = common.render_particles
+    real = render3d.render_particles
 
     def render(x, *args, **kwargs):
         image = np.array(real(x, *args, **kwargs))
@@ -49,7 +49,7 @@ def stamp_renders(monkeypatch: pytest.MonkeyPatch) -> None:
         image[0, 0] = ((n >> 16) & 255, (n >> 8) & 255, n & 255)
         return image
 
-    monkeypatch.setattr(common, "render_particles", render)
+    monkeypatch.setattr(render3d, "render_particles", render)
 
 
 def drawn(ax) -> int:
@@ -165,7 +165,7 @@ def check_microstructure(fig: Figure, cases: list[dict], sections: Paths, props:
     """Figs. 5, 6: row k names case k and shows its section; the bars are its properties."""
     n = len(cases)
     names = [c["case"] for c in cases]
-    images, bars = fig.axes[:n], fig.axes[n : n + len(common.FILAMENT_PROPERTIES)]
+    images, bars = fig.axes[:n], fig.axes[n : n + len(property_axes.FILAMENT_PROPERTIES)]
     assert [titled(ax) for ax in images] == [label(c) for c in cases]
     for ax, path in zip(images, sections, strict=True):
         sec = read_section_h5(path)
@@ -173,7 +173,7 @@ def check_microstructure(fig: Figure, cases: list[dict], sections: Paths, props:
         assert f"{n_am} AM, {n_bc} BC particles in the section" in texts(ax)
         assert drawn(ax) == int(cut_open(sec, sec["cylinder"]).sum())
     values = [read_json(p) for p in props]
-    for ax, key in zip(bars, common.FILAMENT_PROPERTIES, strict=True):
+    for ax, key in zip(bars, property_axes.FILAMENT_PROPERTIES, strict=True):
         assert QUANTITY_WORDS[key] in ax.get_ylabel()
         assert [t.get_text() for t in ax.get_xticklabels()] == names
         heights = _bar_heights(ax)

@@ -1,18 +1,19 @@
 """The smoke study's figures: what they read and show, and what reruns them.
 
-Editing plotting code or the style reruns figure jobs only, and the report builds.
-Runs on the smoke study (session fixture ``smoke_study`` in conftest.py).
+Editing plotting code or the style reruns the figures drawn with it and no other job;
+the report builds. Runs on the smoke study (session fixture ``smoke_study`` in conftest.py).
 """
 
 from __future__ import annotations
 
+import os
 import re
 import time
 from pathlib import Path
 
 import pytest
 from cathode_dem.config import validate
-from cathode_dem.figures import common, fig3_mixing, fig4_filling, microstructure, targets
+from cathode_dem.figures import fig3_mixing, fig4_filling, microstructure, render3d, targets
 from cathode_dem.figures.fig3_mixing import render_mixing_figure
 from cathode_dem.figures.fig4_filling import render_filling_figure
 from cathode_dem.figures.fig7_coordination import render_coordination_figure
@@ -95,7 +96,7 @@ def test_figure_jobs_read_the_configured_cases(smoke_study):
 
 def test_smoke_figures_show_the_configured_cases(smoke_study, monkeypatch, tmp_path):
     """Each figure, rendered from the smoke study's own files, shows its cases' data."""
-    monkeypatch.setattr(common, "SUPERSAMPLE", 1)
+    monkeypatch.setattr(render3d, "SUPERSAMPLE", 1)
     for module in (fig3_mixing, fig4_filling, microstructure):
         monkeypatch.setattr(module, "RENDER_SIZE", (300, 300))
     fc.stamp_renders(monkeypatch)
@@ -128,25 +129,43 @@ def test_smoke_study_is_complete(smoke_study):
         assert (smoke_study / RESULTS / "figures" / f"{name}.pdf").stat().st_size > 1000
 
 
+#: Figure rules of the smoke study that draw 3D renders, and all its figure rules.
+RENDERED = {"fig3_mixing", "fig4_filling", "fig5_cohesion", "fig6_speed"}
+FIGURES_DRAWN = {"fig2_geometry", *RENDERED, "fig7_coordination"}
+
+
 @pytest.mark.parametrize(
     "edited, expected",
     [
         ("workflow/cathode_dem/figures/fig3_mixing.py", {"fig3_mixing"}),
         ("workflow/cathode_dem/figures/microstructure.py", {"fig5_cohesion", "fig6_speed"}),
-        ("workflow/cathode_dem/figures/common.py", {"fig3_mixing", "fig7_coordination"}),
-        ("workflow/cathode_dem/figures/style.py", {"fig2_geometry", "fig4_filling"}),
-        ("resources/plot_style.mplstyle", {"fig2_geometry", "fig7_coordination"}),
+        ("workflow/cathode_dem/figures/render3d.py", RENDERED),
+        ("workflow/cathode_dem/figures/property_axes.py", {"fig5_cohesion", "fig6_speed"}),
+        ("workflow/cathode_dem/figures/panels.py", FIGURES_DRAWN),
+        ("workflow/cathode_dem/figures/style.py", FIGURES_DRAWN),
+        ("resources/plot_style.mplstyle", FIGURES_DRAWN),
+        ("workflow/cathode_dem/figures/tables.py", {"properties_summary", "run_summary"}),
     ],
 )
-def test_editing_plotting_code_schedules_figure_jobs_only(smoke_study, edited, expected):
-    edit(smoke_study / edited)
-    jobs = scheduled(smoke_study)
-    assert expected <= set(jobs), jobs
+def test_editing_plotting_code_schedules_its_figure_jobs_only(smoke_study, edited, expected):
+    """An edit reruns the figures drawn with the edited file, and no other job.
+
+    The file is restored afterwards (content and mtime), so each case starts up to date.
+    """
+    path = smoke_study / edited
+    content, stat = path.read_bytes(), path.stat()
+    edit(path)
+    try:
+        jobs = scheduled(smoke_study)
+    finally:
+        path.write_bytes(content)
+        os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
     assert set(jobs) <= FIGURE_RULES, f"non-figure jobs scheduled after editing {edited}: {jobs}"
+    assert set(jobs) - {"all"} == expected, jobs
 
 
 def test_figures_rerender_then_report(smoke_study):
-    edit(smoke_study / "workflow/cathode_dem/figures/common.py")
+    edit(smoke_study / "workflow/cathode_dem/figures/panels.py")
     snakemake(smoke_study, "--cores", "2", *SMOKE)
     assert scheduled(smoke_study) == {}
     report = smoke_study / "report.html"

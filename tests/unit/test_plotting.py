@@ -8,10 +8,22 @@ another case's data, or is named after another case, fails its check
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 from cathode_dem.config import validate
-from cathode_dem.figures import common, fig3_mixing, fig4_filling, microstructure, targets
+from cathode_dem.figures import (
+    case_styles,
+    fig3_mixing,
+    fig4_filling,
+    microstructure,
+    render3d,
+    targets,
+    views,
+)
 from cathode_dem.figures.fig3_mixing import render_mixing_figure
 from cathode_dem.figures.fig4_filling import render_filling_figure, view_times
 from cathode_dem.figures.fig7_coordination import (
@@ -25,11 +37,23 @@ from cathode_dem.vocabulary import FIGURE_NAMES, MOVIES, TYPE_NAMES
 
 from tests import figure_checks as fc
 
+#: The figure modules the rules of rules/figures.smk pass to plot_code().
+RULE_MODULES = (
+    "geometry_figure",
+    "fig3_mixing",
+    "fig4_filling",
+    "microstructure",
+    "fig7_coordination",
+    "sweep",
+    "tables",
+    "movies",
+)
+
 
 @pytest.fixture(autouse=True)
 def small_renders(monkeypatch):
     """Small 3D renders without supersampling keep these tests fast."""
-    monkeypatch.setattr(common, "SUPERSAMPLE", 1)
+    monkeypatch.setattr(render3d, "SUPERSAMPLE", 1)
     for module in (fig3_mixing, fig4_filling, microstructure):
         monkeypatch.setattr(module, "RENDER_SIZE", (300, 300))
 
@@ -177,10 +201,10 @@ def rgb(hex_colour: str) -> np.ndarray:
 
 def test_particles_take_their_type_colour():
     x = np.array([[0.0, 0.0, 0.0], [3e-6, 0.0, 0.0]])
-    view = common.View(direction=(0.0, 1.0, 0.0), up=(0.0, 0.0, 1.0))
+    view = views.View(direction=(0.0, 1.0, 0.0), up=(0.0, 0.0, 1.0))
     palette = {t: rgb(c) / np.linalg.norm(rgb(c)) for t, c in TYPE_COLOURS.items()}
     for type_id, name in TYPE_NAMES.items():
-        image = common.render_particles(x, [type_id] * 2, [1e-6] * 2, view, size=(200, 120))
+        image = render3d.render_particles(x, [type_id] * 2, [1e-6] * 2, view, size=(200, 120))
         ink = image.reshape(-1, 3).astype(float)
         ink = ink[(ink.min(axis=1) < 240) & (np.linalg.norm(ink, axis=1) > 80)]
         hue = ink / np.linalg.norm(ink, axis=1, keepdims=True)
@@ -195,17 +219,17 @@ def test_crop_together_keeps_one_scale():
     b = a.copy()
     a[10:20, 5:15] = 0
     b[30:40, 40:50] = 0
-    ca, cb = common.crop_together([a, b], margin=0)
+    ca, cb = render3d.crop_together([a, b], margin=0)
     assert ca.shape == cb.shape == (30, 45, 3)
 
 
 def test_case_labels_and_colours_follow_the_case_matrix(default_config):
     names = [c["case"] for c in validate(default_config)]
-    assert common.case_label({"case": "C", "description": "side by side"}) == "C: side by side"
-    assert common.case_label({"case": "C", "description": ""}) == "C"
-    assert common.case_colour(names[1], names) == common.case_colour(names[1], names[:3])
-    assert len({common.case_colour(n, names) for n in names}) == len(names)
-    assert not {common.case_colour(n, names) for n in names} & set(TYPE_COLOURS.values())
+    assert case_styles.case_label({"case": "C", "description": "side by side"}) == "C: side by side"
+    assert case_styles.case_label({"case": "C", "description": ""}) == "C"
+    assert case_styles.case_colour(names[1], names) == case_styles.case_colour(names[1], names[:3])
+    assert len({case_styles.case_colour(n, names) for n in names}) == len(names)
+    assert not {case_styles.case_colour(n, names) for n in names} & set(TYPE_COLOURS.values())
 
 
 def test_figure_targets_and_sweeps(default_config):
@@ -228,3 +252,31 @@ def test_figure_case_lists_are_the_configured_cases_in_order(default_config):
     expected = {f: v for f, v in default_config["figures"].items() if isinstance(v, list)}
     assert {f: [c["case"] for c in cases] for f, cases in lists.items()} == expected
     assert all(c is by_name[c["case"]] for cases in lists.values() for c in cases)
+
+
+def loaded_figure_modules(module: str) -> set[str]:
+    """The modules of the figures package that importing ``module`` loads (a fresh Python)."""
+    code = f"import sys, {targets.PACKAGE}.{module}; print(*sys.modules)"
+    loaded = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout.split()
+    prefix = f"{targets.PACKAGE}."
+    return {m.removeprefix(prefix) for m in loaded if m.startswith(prefix)}
+
+
+def test_plot_code_lists_the_figure_modules_a_figure_is_drawn_with():
+    folder = str(Path(targets.__file__).parent)
+    for module in RULE_MODULES:
+        modules = targets.imported_modules(folder, module)
+        assert loaded_figure_modules(module) <= set(modules), module
+        code = targets.plot_code(folder, "plot.mplstyle", module)
+        assert code == ["plot.mplstyle"] * ("style" in modules) + [
+            f"{folder}/{m}.py" for m in modules
+        ]
+    assert targets.imported_modules(folder, "fig7_coordination") == [
+        "case_styles",
+        "fig7_coordination",
+        "panels",
+        "style",
+    ]
+    assert targets.plot_code(folder, "plot.mplstyle", "tables") == [f"{folder}/tables.py"]

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from cathode_dem.figures import common, movies, tables
+from cathode_dem.figures import movies, render3d, tables
 from cathode_dem.io import read_json
 from cathode_dem.simulate.snapshots import read_snapshot, snapshot_count
 from PIL import Image
@@ -15,7 +15,7 @@ NAMES = ["C", "D"]
 @pytest.fixture(autouse=True)
 def small_frames(monkeypatch):
     """Small frames without supersampling keep these tests fast."""
-    monkeypatch.setattr(common, "SUPERSAMPLE", 1)
+    monkeypatch.setattr(render3d, "SUPERSAMPLE", 1)
     monkeypatch.setattr(movies, "FRAME_SIZE", (200, 300))
 
 

@@ -10,8 +10,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from cathode_dem.figures import common
-from cathode_dem.figures.style import DOUBLE_COLUMN, save_figure, use_style
+from cathode_dem.figures import case_styles, extruder_scene, panels, render3d, snapshot_times, views
+from cathode_dem.figures.style import DOUBLE_COLUMN, TYPE_COLOURS, save_figure, use_style
 from cathode_dem.io import read_json
 from cathode_dem.simulate.snapshots import read_snapshot
 
@@ -19,6 +19,12 @@ PathLike = str | os.PathLike[str]
 LETTERS = string.ascii_lowercase
 RDF_HEIGHT = 1.7  # inches
 RENDER_SIZE = (1000, 1200)  # pixels of one 3D view before cropping
+#: Partial RDF pairs: colour and line style (distinct without colour, too).
+PAIR_STYLES = {
+    "AM-AM": {"color": TYPE_COLOURS["AM"], "linestyle": "-"},
+    "AM-BC": {"color": "#009E73", "linestyle": "--"},
+    "BC-BC": {"color": TYPE_COLOURS["BC"], "linestyle": ":"},
+}
 
 
 def render_mixing_figure(
@@ -34,20 +40,20 @@ def render_mixing_figure(
     Returns the saved figure (closed; its axes, texts and data stay readable).
     """
     if not cases:
-        return common.placeholder_figure(
+        return panels.placeholder_figure(
             pdf, png, "Fig. 3: mixing", "No cases configured (figures.fig3_mixing is empty)."
         )
     use_style()
-    scene = common.load_scene(geometry_json)
-    view = common.extruder_view(scene)
+    scene = extruder_scene.load_scene(geometry_json)
+    view = views.extruder_view(scene)
     n = len(cases)
     rdfs, images, snap_times = [], [], []
     for snap_path, structure_path in zip(snapshots, structures, strict=True):
         rdf = read_json(structure_path)["rdf"]
-        index = common.nearest_index(common.snapshot_times(snap_path), rdf["time"])
+        index = snapshot_times.nearest_index(snapshot_times.snapshot_times(snap_path), rdf["time"])
         snap = read_snapshot(snap_path, index)
         images.append(
-            common.render_particles(
+            render3d.render_particles(
                 snap["x"],
                 snap["type"],
                 snap["radius"],
@@ -59,8 +65,8 @@ def render_mixing_figure(
         )
         rdfs.append(rdf)
         snap_times.append(float(snap["time"]))
-    images = common.crop_together(images)
-    top = common.image_height(images, 0.9 * DOUBLE_COLUMN / n, 4.0)
+    images = render3d.crop_together(images)
+    top = panels.image_height(images, 0.9 * DOUBLE_COLUMN / n, 4.0)
     fig, axes = plt.subplots(
         2,
         n,
@@ -71,12 +77,12 @@ def render_mixing_figure(
     )
     rdf_axes = axes[1]
     for k, (case, rdf) in enumerate(zip(cases, rdfs, strict=True)):
-        common.image_panel(
+        panels.image_panel(
             axes[0, k],
             images[k],
-            common.case_label(case, width=34),
+            case_styles.case_label(case, width=34),
             LETTERS[k],
-            px_per_m=common.pixels_per_metre(view, RENDER_SIZE),
+            px_per_m=views.pixels_per_metre(view, RENDER_SIZE),
         )
         axes[0, k].text(
             0.5,
@@ -89,7 +95,7 @@ def render_mixing_figure(
         )
         ax = rdf_axes[k]
         r = np.asarray(rdf["r"], dtype=float) * 1e6
-        for pair, style in common.PAIR_STYLES.items():
+        for pair, style in PAIR_STYLES.items():
             if pair in rdf:
                 ax.plot(r, np.asarray(rdf[pair], dtype=float), label=pair, **style)
         ax.axhline(1.0, color="0.6", linewidth=0.5, zorder=0)
@@ -98,10 +104,10 @@ def render_mixing_figure(
         if k == 0:
             ax.set_ylabel("g(r) (–)")
             ax.legend(loc="upper right", handlelength=2.2)
-        common.panel_letter(ax, LETTERS[n + k])
+        panels.panel_letter(ax, LETTERS[n + k])
     ymax = max(ax.get_ylim()[1] for ax in rdf_axes)
     for ax in rdf_axes:
         ax.set_ylim(0, ymax)
-    fig.legend(handles=common.type_legend_handles(), loc="outside upper center", ncols=2)
+    fig.legend(handles=panels.type_legend_handles(), loc="outside upper center", ncols=2)
     save_figure(fig, Path(pdf), Path(png))
     return fig

@@ -15,7 +15,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from cathode_dem.figures import common
+from cathode_dem.figures import case_styles, extruder_scene, panels, render3d, snapshot_times, views
 from cathode_dem.figures.style import DOUBLE_COLUMN, save_figure, use_style
 from cathode_dem.io import read_json
 from cathode_dem.simulate.snapshots import read_snapshot
@@ -45,14 +45,14 @@ def render_filling_figure(
     Returns the saved figure (closed; its axes, texts and data stay readable).
     """
     if not cases:
-        return common.placeholder_figure(
+        return panels.placeholder_figure(
             pdf, png, "Fig. 4: filling", "No cases configured (figures.fig4_filling is empty)."
         )
     use_style()
-    scene = common.load_scene(geometry_json)
-    view = common.extruder_view(scene)
+    scene = extruder_scene.load_scene(geometry_json)
+    view = views.extruder_view(scene)
     structures = [read_json(p) for p in structures]
-    times = [common.snapshot_times(p) for p in snapshots]
+    times = [snapshot_times.snapshot_times(p) for p in snapshots]
     n_views = max(1, min(n_views, min(len(t) for t in times)))
     shown = view_times([t[-1] for t in times], n_views)
     n = len(cases)
@@ -61,10 +61,10 @@ def render_filling_figure(
     for row, (snap_path, structure) in enumerate(zip(snapshots, structures, strict=True)):
         fill = {s["index"]: s["fill_fraction"] for s in structure["snapshots"]}
         for t in shown:
-            index = common.nearest_index(times[row], t)
+            index = snapshot_times.nearest_index(times[row], t)
             snap = read_snapshot(snap_path, index)
             renders.append(
-                common.render_particles(
+                render3d.render_particles(
                     snap["x"],
                     snap["type"],
                     snap["radius"],
@@ -78,20 +78,20 @@ def render_filling_figure(
             if fill.get(index) is not None:
                 note += f", fill {100 * fill[index]:.0f} %"
             notes.append(note)
-    renders = common.crop_together(renders)
-    px_per_m = common.pixels_per_metre(view, RENDER_SIZE)
+    renders = render3d.crop_together(renders)
+    px_per_m = views.pixels_per_metre(view, RENDER_SIZE)
     ratios = [1.0] * n_views + [CURVE_WIDTH]
-    row = common.image_height(renders, 0.9 * DOUBLE_COLUMN / sum(ratios), 2.8) + 0.35
+    row = panels.image_height(renders, 0.9 * DOUBLE_COLUMN / sum(ratios), 2.8) + 0.35
     fig = plt.figure(figsize=(DOUBLE_COLUMN, 0.4 + max(row * n, 2.4)), layout="constrained")
     grid = fig.add_gridspec(n, n_views + 1, width_ratios=ratios)
     letters = iter(string.ascii_lowercase)
     curve_ax = fig.add_subplot(grid[:, -1])
     for row, (case, structure) in enumerate(zip(cases, structures, strict=True)):
-        colour = common.case_colour(case["case"], names)
+        colour = case_styles.case_colour(case["case"], names)
         for col in range(n_views):
             ax = fig.add_subplot(grid[row, col])
             k = row * n_views + col
-            common.image_panel(
+            panels.image_panel(
                 ax,
                 renders[k],
                 notes[k],
@@ -104,7 +104,7 @@ def render_filling_figure(
                 ax.text(
                     -0.06,
                     0.5,
-                    common.case_label(case, width=28),
+                    case_styles.case_label(case, width=28),
                     rotation=90,
                     transform=ax.transAxes,
                     ha="right",
@@ -112,17 +112,17 @@ def render_filling_figure(
                 )
         t_curve = np.array([s["time"] for s in structure["snapshots"]], dtype=float) * 1e3
         f_curve = np.array([s["fill_fraction"] for s in structure["snapshots"]], dtype=float)
-        marker = common.CASE_MARKERS[row % len(common.CASE_MARKERS)]
+        marker = case_styles.CASE_MARKERS[row % len(case_styles.CASE_MARKERS)]
         curve_ax.plot(
             t_curve,
             100 * f_curve,
             color=colour,
             label=case["case"],
-            linestyle=common.CASE_LINESTYLES[row % len(common.CASE_LINESTYLES)],
+            linestyle=case_styles.CASE_LINESTYLES[row % len(case_styles.CASE_LINESTYLES)],
             marker=marker,
             markersize=2.5,
         )
-        marks = [common.nearest_index(t_curve / 1e3, t) for t in shown]
+        marks = [snapshot_times.nearest_index(t_curve / 1e3, t) for t in shown]
         curve_ax.plot(
             t_curve[marks],
             100 * f_curve[marks],
@@ -137,7 +137,7 @@ def render_filling_figure(
     curve_ax.set_ylim(bottom=0)
     curve_ax.set_xlim(left=0)
     curve_ax.legend(title="case", loc="upper left")
-    common.panel_letter(curve_ax, next(letters))
-    fig.legend(handles=common.type_legend_handles(), loc="outside upper center", ncols=2)
+    panels.panel_letter(curve_ax, next(letters))
+    fig.legend(handles=panels.type_legend_handles(), loc="outside upper center", ncols=2)
     save_figure(fig, Path(pdf), Path(png))
     return fig

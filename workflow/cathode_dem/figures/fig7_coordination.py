@@ -10,7 +10,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from cathode_dem.figures import common
+from cathode_dem.figures import case_styles, panels
 from cathode_dem.figures.style import SINGLE_COLUMN, save_figure, use_style
 from cathode_dem.io import read_json
 
@@ -39,7 +39,7 @@ def render_coordination_figure(
     Returns the saved figure (closed; its axes, texts and data stay readable).
     """
     if not cases:
-        return common.placeholder_figure(
+        return panels.placeholder_figure(
             pdf,
             png,
             "Fig. 7: BC-BC coordination",
@@ -53,12 +53,12 @@ def render_coordination_figure(
     for k, (case, path) in enumerate(zip(cases, properties, strict=True)):
         props = read_json(path)
         numbers, fraction = coordination_distribution(props)
-        colour = common.case_colour(case["case"], names)
+        colour = case_styles.case_colour(case["case"], names)
         mean = props.get("bc_coordination_number")
-        label = common.case_label(case)
+        label = case_styles.case_label(case)
         if mean is not None:
             label += f"; mean {float(mean):.2f}"
-            style = common.CASE_LINESTYLES[(k + 1) % len(common.CASE_LINESTYLES)]
+            style = case_styles.CASE_LINESTYLES[(k + 1) % len(case_styles.CASE_LINESTYLES)]
             ax.axvline(float(mean), color=colour, linestyle=style, linewidth=1.0, zorder=3)
             ax.axvline(float(mean), color="white", linestyle="-", linewidth=2.2, zorder=2.9)
         label = textwrap.fill(label, 52)
@@ -67,7 +67,7 @@ def render_coordination_figure(
             fraction,
             width=width,
             color=colour,
-            hatch=common.CASE_HATCHES[k % len(common.CASE_HATCHES)],
+            hatch=case_styles.CASE_HATCHES[k % len(case_styles.CASE_HATCHES)],
             edgecolor="white",
             linewidth=0,
             hatch_linewidth=0.6,

@@ -13,6 +13,7 @@ import numpy as np
 import pyvista as pv
 from matplotlib.patches import Patch
 
+from cathode_dem.figures import panels
 from cathode_dem.figures.style import DOUBLE_COLUMN, TYPE_COLOURS, save_figure, use_style
 from cathode_dem.io import read_json
 
@@ -23,12 +24,6 @@ INLET_COLOURS = {"premix": "#009E73", "am": TYPE_COLOURS["AM"], "bc": TYPE_COLOU
 OUTLET_COLOUR = "#D55E00"
 FILAMENT_COLOUR = "#56B4E9"
 VIEW = np.array([0.55, -1.0, 0.35])
-
-
-def _nice(length: float) -> float:
-    """A round length (1, 2 or 5 times a power of ten) not above ``length``."""
-    power = 10.0 ** np.floor(np.log10(length))
-    return max(f for f in (1.0, 2.0, 5.0) if f * power <= length) * power
 
 
 def _render(
@@ -72,7 +67,7 @@ def _render(
 
 def _scale_bar(ax: plt.Axes, image: np.ndarray, px_per_m: float) -> None:
     height, width = image.shape[:2]
-    length = _nice(0.25 * width / px_per_m)
+    length = panels.nice_length(0.25 * width / px_per_m)
     bar = length * px_per_m
     x, y = 0.94 * width - bar, 0.97 * height
     ax.plot([x, x + bar], [y, y], color="black", lw=2.0, solid_capstyle="butt")

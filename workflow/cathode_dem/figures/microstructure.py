@@ -16,7 +16,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from cathode_dem.figures import common
+from cathode_dem.figures import case_styles, panels, property_axes, render3d, views
 from cathode_dem.figures.style import DOUBLE_COLUMN, save_figure, use_style
 from cathode_dem.io import read_json
 from cathode_dem.section.filament import local_coordinates, read_section_h5
@@ -46,22 +46,22 @@ def render_microstructure_figure(
     Returns the saved figure (closed; its axes, texts and data stay readable).
     """
     if not cases:
-        return common.placeholder_figure(pdf, png, title, "No cases configured for this figure.")
+        return panels.placeholder_figure(pdf, png, title, "No cases configured for this figure.")
     use_style()
     names = list(all_names) or [c["case"] for c in cases]
     n = len(cases)
     secs = [read_section_h5(p) for p in sections]
     props = [read_json(p) for p in properties]
-    view = common.section_view(secs[0]["cylinder"])
+    view = views.section_view(secs[0]["cylinder"])
     renders = []
     for sec in secs:
         keep = cut_open(sec, sec["cylinder"])
         renders.append(
-            common.render_particles(
+            render3d.render_particles(
                 sec["x"][keep], sec["types"][keep], sec["radius"][keep], view, size=RENDER_SIZE
             )
         )
-    renders = common.crop_together(renders)
+    renders = render3d.crop_together(renders)
     height = max(2.8, 0.35 + 1.05 * n)
     fig = plt.figure(figsize=(DOUBLE_COLUMN, height), layout="constrained")
     outer = fig.add_gridspec(1, 2, width_ratios=[1.15, 1.0])
@@ -72,12 +72,12 @@ def render_microstructure_figure(
         ax = fig.add_subplot(left[k])
         n_am = int(np.sum(sec["types"] == ATOM_TYPES["AM"]))
         n_bc = int(np.sum(sec["types"] == ATOM_TYPES["BC"]))
-        common.image_panel(
+        panels.image_panel(
             ax,
             renders[k],
-            common.case_label(case, width=55),
+            case_styles.case_label(case, width=55),
             next(letters),
-            px_per_m=common.pixels_per_metre(view, RENDER_SIZE),
+            px_per_m=views.pixels_per_metre(view, RENDER_SIZE),
             bar_fraction=0.2,
         )
         ax.text(
@@ -89,14 +89,14 @@ def render_microstructure_figure(
             va="top",
             fontsize=7,
         )
-    colours = [common.case_colour(c["case"], names) for c in cases]
+    colours = [case_styles.case_colour(c["case"], names) for c in cases]
     labels = [c["case"] for c in cases]
-    for k, key in enumerate(common.FILAMENT_PROPERTIES):
+    for k, key in enumerate(property_axes.FILAMENT_PROPERTIES):
         ax = fig.add_subplot(right[k // 2, k % 2])
-        label, log = common.PROPERTY_LABELS[key]
-        values = [common.number(p.get(key)) for p in props]
-        common.bar_panel(ax, labels, values, colours, label, log=log)
-        common.panel_letter(ax, next(letters))
-    fig.legend(handles=common.type_legend_handles(), loc="outside upper left", ncols=2)
+        label, log = property_axes.PROPERTY_LABELS[key]
+        values = [property_axes.number(p.get(key)) for p in props]
+        panels.bar_panel(ax, labels, values, colours, label, log=log)
+        panels.panel_letter(ax, next(letters))
+    fig.legend(handles=panels.type_legend_handles(), loc="outside upper left", ncols=2)
     save_figure(fig, Path(pdf), Path(png))
     return fig

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from cathode_dem.figures import common
+from cathode_dem.figures import case_styles, extruder_scene, render3d, views
 from cathode_dem.figures.style import TYPE_COLOURS
 from cathode_dem.io import atomic_path
 from cathode_dem.simulate.snapshots import read_snapshot, snapshot_count
@@ -70,21 +70,21 @@ def render_filling_movie(
     snapshots: PathLike, geometry_json: PathLike, case: dict, gif: PathLike, frame_ms: int = 150
 ) -> None:
     """The extruder contents at every snapshot, coloured by type."""
-    scene = common.load_scene(geometry_json)
-    view = common.extruder_view(scene)
+    scene = extruder_scene.load_scene(geometry_json)
+    view = views.extruder_view(scene)
     frames, notes = [], []
     for index in range(snapshot_count(snapshots)):
         snap = read_snapshot(snapshots, index)
         frames.append(
-            common.render_particles(
+            render3d.render_particles(
                 snap["x"], snap["type"], snap["radius"], view, scene, _angles(snap), size=FRAME_SIZE
             )
         )
         n_am = int(np.sum(snap["type"] == ATOM_TYPES["AM"]))
         n_bc = int(np.sum(snap["type"] == ATOM_TYPES["BC"]))
         notes.append(f"t = {float(snap['time']) * 1e3:.2f} ms   AM {n_am}   BC {n_bc}")
-    frames = common.crop_together(frames)
-    title = common.case_label(case)
+    frames = render3d.crop_together(frames)
+    title = case_styles.case_label(case)
     write_gif([annotate(f, [title, n]) for f, n in zip(frames, notes, strict=True)], gif, frame_ms)
 
 
@@ -137,15 +137,15 @@ def render_trajectory_movie(
 
     from cathode_dem.io import read_json
 
-    scene = common.load_scene(geometry_json)
-    view = common.extruder_view(scene)
+    scene = extruder_scene.load_scene(geometry_json)
+    view = views.extruder_view(scene)
     tracked = track_candidates(snapshots, read_json(geometry_json))
     trails: dict[str, list[np.ndarray]] = {name: [] for name in tracked}
     frames, notes = [], []
     for index in range(snapshot_count(snapshots)):
         snap = read_snapshot(snapshots, index)
-        plotter = common.make_plotter(FRAME_SIZE)
-        common.add_scene(plotter, scene, _angles(snap), housing_opacity=0.08)
+        plotter = render3d.make_plotter(FRAME_SIZE)
+        render3d.add_scene(plotter, scene, _angles(snap), housing_opacity=0.08)
         if len(snap["x"]):
             plotter.add_mesh(
                 pv.PolyData(snap["x"]),
@@ -169,10 +169,10 @@ def render_trajectory_movie(
             if len(trails[name]) >= 2:
                 line = pv.lines_from_points(np.asarray(trails[name]))
                 plotter.add_mesh(line, color=TYPE_COLOURS[name], line_width=3)
-        common.set_camera(plotter, view, FRAME_SIZE)
-        frames.append(common.screenshot(plotter, crop=False))
+        views.set_camera(plotter, view, FRAME_SIZE)
+        frames.append(render3d.screenshot(plotter, crop=False))
         notes.append(f"t = {float(snap['time']) * 1e3:.2f} ms   " + ",  ".join(status))
-    frames = common.crop_together(frames)
-    title = common.case_label(case) + ": one AM and one BC particle"
+    frames = render3d.crop_together(frames)
+    title = case_styles.case_label(case) + ": one AM and one BC particle"
     write_gif([annotate(f, [title, n]) for f, n in zip(frames, notes, strict=True)], gif, frame_ms)
     return tracked

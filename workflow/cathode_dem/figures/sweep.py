@@ -10,13 +10,17 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from cathode_dem.figures import common
+from cathode_dem.figures import case_styles, panels, property_axes
 from cathode_dem.figures.style import DOUBLE_COLUMN, save_figure, use_style
 from cathode_dem.io import read_json
 
 PathLike = str | os.PathLike[str]
 #: Properties shown, in panel order.
-SWEEP_PROPERTIES = (*common.FILAMENT_PROPERTIES, "macmullin_number", "bc_coordination_number")
+SWEEP_PROPERTIES = (
+    *property_axes.FILAMENT_PROPERTIES,
+    "macmullin_number",
+    "bc_coordination_number",
+)
 #: Axis labels of sweepable case parameters.
 PARAMETER_LABELS = {"rpm": "Screw speed (rpm)", "cohesion": "Cohesion set", "feeding": "Feeding"}
 
@@ -50,8 +54,8 @@ def render_sweep_figure(
     x = np.asarray(values, dtype=float) if numeric else np.arange(len(values))
     fig, axes = plt.subplots(2, 3, figsize=(DOUBLE_COLUMN, 4.2), layout="constrained")
     for k, (ax, key) in enumerate(zip(axes.flat, SWEEP_PROPERTIES, strict=True)):
-        label, log = common.PROPERTY_LABELS[key]
-        y = np.array([common.number(p.get(key)) for _, p in rows])
+        label, log = property_axes.PROPERTY_LABELS[key]
+        y = np.array([property_axes.number(p.get(key)) for _, p in rows])
         ax.plot(x, y, marker="o", color="black")
         for xi, yi, (case, _) in zip(x, y, rows, strict=True):
             if case["case"] == base and np.isfinite(yi):
@@ -61,7 +65,7 @@ def render_sweep_figure(
                     marker="o",
                     markersize=8,
                     markerfacecolor="none",
-                    color=common.CASE_PALETTE[0],
+                    color=case_styles.CASE_PALETTE[0],
                     label=f"base case {base}",
                 )
         if log and np.all(y[np.isfinite(y)] > 0) and np.nanmax(y) > 10 * np.nanmin(y):
@@ -70,7 +74,7 @@ def render_sweep_figure(
             ax.set_xticks(x, [str(v) for v in values])
         ax.set_xlabel(PARAMETER_LABELS.get(parameter, parameter))
         ax.set_ylabel(label)
-        common.panel_letter(ax, string.ascii_lowercase[k])
+        panels.panel_letter(ax, string.ascii_lowercase[k])
     if base:
         axes.flat[0].legend(loc="best")
     fig.suptitle(f"Sweep of {parameter} from case {base}" if base else f"Sweep of {parameter}")

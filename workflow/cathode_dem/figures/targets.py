@@ -2,21 +2,55 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import ast
+from collections.abc import Iterator, Sequence
+from pathlib import Path
 
 from cathode_dem.vocabulary import FIGURE_NAMES, MOVIES
 
-#: The figure modules every figure rule imports (editing them reruns figures only).
-SHARED_MODULES = ("style", "common")
+#: The package whose modules draw the figures (``cathode_dem.figures``).
+PACKAGE = __name__.rpartition(".")[0]
 
 
-def plot_code(package: str, style_file: str, *modules: str) -> list[str]:
-    """The style file, the shared and the named modules of the figures package ``package``.
+def imported_modules(folder: str | Path, module: str) -> list[str]:
+    """``module`` and the modules of ``PACKAGE`` it imports, directly or through each other.
 
-    The rules pass the paths of the workflow's own copy (under ``workflow.basedir``), so
-    an edit to the code a figure is drawn with reruns that figure.
+    Read from the absolute imports of the module files in ``folder``; sorted.
     """
-    return [style_file, *(f"{package}/{m}.py" for m in (*SHARED_MODULES, *modules))]
+    found, todo = set(), [module]
+    while todo:
+        name = todo.pop()
+        if name not in found:
+            found.add(name)
+            tree = ast.parse(Path(folder, f"{name}.py").read_text())
+            todo += [
+                dotted.removeprefix(f"{PACKAGE}.").partition(".")[0]
+                for dotted in _imported_names(tree)
+                if dotted.startswith(f"{PACKAGE}.")
+            ]
+    return sorted(found)
+
+
+def _imported_names(tree: ast.AST) -> Iterator[str]:
+    """``a.b`` of every ``import a.b`` in ``tree``, ``a.b.c`` of every ``from a.b import c``."""
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            yield from (alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            yield from (f"{node.module}.{alias.name}" for alias in node.names)
+
+
+def plot_code(folder: str, style_file: str, module: str) -> list[str]:
+    """The files a figure drawn by ``module`` of the figures package in ``folder`` reads code from.
+
+    Those are the module, the package modules it imports (directly or not) and, if
+    ``style`` is among them, the matplotlib style file it applies. The rules pass the
+    workflow's own copy (under ``workflow.basedir``), so an edit to the code a figure
+    is drawn with reruns that figure, and no other job.
+    """
+    modules = imported_modules(folder, module)
+    code = [f"{folder}/{m}.py" for m in modules]
+    return [style_file, *code] if "style" in modules else code
 
 
 def figure_case_lists(figures: dict, case_by_name: dict[str, dict]) -> dict[str, list[dict]]:
