@@ -26,7 +26,7 @@ from pathlib import Path
 
 import yaml
 from cathode_dem.config import validate
-from cathode_dem.geometry import build as geometry
+from cathode_dem.geometry import build, lab
 from cathode_dem.io import read_json
 from cathode_dem.simulate import runcontrol
 from cathode_dem.simulate.deck import render_deck
@@ -152,8 +152,8 @@ def make_plans(segments: int, quick: bool, tmp: Path) -> tuple[dict, dict, Path]
     config["steady_state"]["window_segments"] = segments
     cases = {c["case"]: c for c in validate(config, ROOT)}
     g = config["geometry"]
-    geometry.build_geometry(
-        lab=geometry.load_lab_parameters(ROOT / g["lab_parameters"]),
+    build.build_geometry(
+        lab=lab.load_lab_parameters(ROOT / g["lab_parameters"]),
         outlet_diameter=g["outlet_diameter"],
         keep_length_fraction=g["keep_length_fraction"],
         filament_length_diameters=g["filament_length_diameters"],

@@ -1,13 +1,17 @@
-"""Shared fixtures: the repository root, the preset configurations and a synthetic study."""
+"""Shared fixtures and helpers: the repository root, the presets, a synthetic study, meshes."""
 
 from __future__ import annotations
 
 from pathlib import Path
 from types import SimpleNamespace
+from typing import TYPE_CHECKING
 
 import pytest
 import yaml
 from cathode_dem.config import deep_merge
+
+if TYPE_CHECKING:
+    from cathode_dem.geometry.meshcheck import Mesh
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -133,3 +137,19 @@ def corrupt_hdf5_chunk(path: Path, dataset: str) -> None:
     with open(path, "r+b") as fh:
         fh.seek(chunk.byte_offset + chunk.size // 2)
         fh.write(b"\xde\xad\xbe\xef" * 16)
+
+
+def read_stl(path: Path) -> Mesh:
+    """An ASCII STL file as a Mesh named after the file."""
+    from cathode_dem.geometry.stl import parse_stl
+
+    path = Path(path)
+    return parse_stl(path.stem, path.read_text())
+
+
+def mesh_distance(a: Mesh, b: Mesh, cutoff: float) -> float:
+    """Smallest distance between meshes ``a`` and ``b`` (0 if they intersect), capped."""
+    from cathode_dem.geometry import meshcheck
+
+    prepared = (meshcheck._prepare(m.vertices, m.faces) for m in (a, b))
+    return meshcheck._distance(*prepared, cutoff)[0]

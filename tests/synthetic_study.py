@@ -4,7 +4,7 @@ Only LIGGGHTS is left out. Its particle dumps and segment counters are made up:
 particles fed into the extruder ride down around the two screw axes, and a plug
 packs the filament. Each case of the matrix gets its own feed count and plug
 density (more with every case), so its files hold values no other case has.
-From there the pipeline writes everything: ``geometry.build_geometry`` the
+From there the pipeline writes everything: ``geometry.build.build_geometry`` the
 geometry, ``runcontrol.finalize`` run.json, snapshots.h5 and the VTK series, and
 the rule scripts of section, structure, properties and properties_table the
 rest, run on the params their rules in rules/*.smk give them from the preset.
@@ -21,7 +21,7 @@ from unittest import mock
 import numpy as np
 from cathode_dem import stage
 from cathode_dem.config import mixing_cell_size, section_end_margin, validate
-from cathode_dem.geometry import build as geometry
+from cathode_dem.geometry import build, lab
 from cathode_dem.io import write_json
 from cathode_dem.properties import structure
 from cathode_dem.simulate import runcontrol, runplan, snapshots
@@ -48,8 +48,8 @@ def run_rule_script(script: str, rule: str, **smk: dict) -> None:
 def write_geometry(config: dict, folder: Path) -> dict:
     """The preset's geometry (a coarse clearance check keeps it quick)."""
     g = config["geometry"]
-    return geometry.build_geometry(
-        geometry.load_lab_parameters(ROOT / g["lab_parameters"]),
+    return build.build_geometry(
+        lab.load_lab_parameters(ROOT / g["lab_parameters"]),
         g["outlet_diameter"],
         g["keep_length_fraction"],
         g["filament_length_diameters"],

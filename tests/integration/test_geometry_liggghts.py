@@ -10,10 +10,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cathode_dem.geometry.build import build_geometry, load_lab_parameters, read_stl
+from cathode_dem.geometry.build import build_geometry
+from cathode_dem.geometry.lab import load_lab_parameters
 from cathode_dem.geometry.meshcheck import rotate
 
-from tests.conftest import load_config
+from tests.conftest import load_config, read_stl
 
 ROOT = Path(__file__).resolve().parents[2]
 PAIR = "model hertz tangential history cohesion sjkr rolling_friction cdt"

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 from cathode_dem.config import validate
-from cathode_dem.geometry import build as geometry
+from cathode_dem.geometry import build, lab
 from cathode_dem.simulate import deck, runcontrol, runplan
 
 from tests.conftest import ROOT, load_config
@@ -19,8 +19,8 @@ def paper(tmp_path_factory):
     cases = validate(config)
     geo_cfg = config["geometry"]
     outdir = tmp_path_factory.mktemp("paper_geometry")
-    geo = geometry.build_geometry(
-        lab=geometry.load_lab_parameters(ROOT / geo_cfg["lab_parameters"]),
+    geo = build.build_geometry(
+        lab=lab.load_lab_parameters(ROOT / geo_cfg["lab_parameters"]),
         outlet_diameter=geo_cfg["outlet_diameter"],
         keep_length_fraction=geo_cfg["keep_length_fraction"],
         filament_length_diameters=geo_cfg["filament_length_diameters"],

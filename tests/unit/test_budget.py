@@ -39,13 +39,13 @@ def test_paper_preset_needs_the_cluster_ceilings():
 
 
 def test_dimension_model_matches_the_geometry_job(tmp_path, default_config):
-    """The start-up estimate of the extruder equals what rule geometry writes (no meshes)."""
+    """The start-up model of the extruder is what rule geometry writes, less the mesh checks."""
     from cathode_dem import budget
-    from cathode_dem.geometry import build as geo
+    from cathode_dem.geometry import build, lab
 
     g = default_config["geometry"]
-    built = geo.build_geometry(
-        lab=geo.load_lab_parameters(ROOT / g["lab_parameters"]),
+    built = build.build_geometry(
+        lab=lab.load_lab_parameters(ROOT / g["lab_parameters"]),
         outlet_diameter=g["outlet_diameter"],
         keep_length_fraction=g["keep_length_fraction"],
         filament_length_diameters=g["filament_length_diameters"],
@@ -54,27 +54,11 @@ def test_dimension_model_matches_the_geometry_job(tmp_path, default_config):
         outdir=tmp_path,
     )
     model = budget.dimension_model(default_config)
-    for key in ("scaled", "volumes", "filament", "box", "inlets", "screws", "meshes"):
-        _assert_close(model[key], built[key], key)
-    plan_model = runplan.build_plan(default_config, validate(default_config)[2], model)
-    plan_built = runplan.build_plan(default_config, validate(default_config)[2], built)
-    _assert_close(plan_model, plan_built, "plan")
-
-
-def _assert_close(a, b, where: str) -> None:
-    """Equal structure and strings; numbers equal to the STL's 10-digit rounding."""
-    if isinstance(b, dict):
-        assert isinstance(a, dict) and sorted(a) == sorted(b), where
-        for k in b:
-            _assert_close(a[k], b[k], f"{where}.{k}")
-    elif isinstance(b, list | tuple):
-        assert len(a) == len(b), where
-        for k, (x, y) in enumerate(zip(a, b, strict=True)):
-            _assert_close(x, y, f"{where}[{k}]")
-    elif isinstance(b, float):
-        assert a == pytest.approx(b, rel=1e-6, abs=1e-12), where
-    else:
-        assert a == b, where
+    checks = ("mesh_quality", "min_clearance_found", "checks")
+    assert model == {k: v for k, v in built.items() if k not in checks}
+    case = validate(default_config)[2]
+    plan_model = runplan.build_plan(default_config, case, model)
+    assert plan_model == runplan.build_plan(default_config, case, built)
 
 
 def _sweep_rpm(value):

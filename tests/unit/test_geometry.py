@@ -9,23 +9,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from cathode_dem.geometry.build import (
-    DEFAULT_RESOLUTION,
-    build_geometry,
-    load_lab_parameters,
-    read_stl,
-)
-from cathode_dem.geometry.meshcheck import (
-    GeometryError,
-    Mesh,
-    RotatingMesh,
-    check_screw_clearances,
-    mesh_distance,
-)
+from cathode_dem.geometry import GeometryError
+from cathode_dem.geometry.build import build_geometry
+from cathode_dem.geometry.lab import load_lab_parameters
+from cathode_dem.geometry.meshcheck import Mesh, RotatingMesh, check_screw_clearances
+from cathode_dem.geometry.meshes import DEFAULT_RESOLUTION
 from cathode_dem.io import read_json
 from scipy.spatial import cKDTree
 
-from tests.conftest import load_config
+from tests.conftest import load_config, mesh_distance, read_stl
 
 ROOT = Path(__file__).resolve().parents[2]
 #: The default preset: outlet, clearance and lab file of its geometry, its particle sizes.

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from cathode_dem.geometry import GeometryError
 from cathode_dem.geometry.meshcheck import (
-    GeometryError,
     Mesh,
     MeshRules,
     RotatingMesh,
@@ -15,10 +15,11 @@ from cathode_dem.geometry.meshcheck import (
     check_mesh,
     check_screw_clearances,
     edge_neighbour_counts,
-    mesh_distance,
     rotate,
     triangle_distances,
 )
+
+from tests.conftest import mesh_distance
 
 
 def grid(n: int = 4, z: float = 0.0, offset: float = 0.0) -> Mesh:

@@ -19,7 +19,7 @@ import pytest
 import yaml
 from cathode_dem import io, stage
 from cathode_dem.config import preset_configs
-from cathode_dem.geometry.build import stl_text
+from cathode_dem.geometry.stl import stl_text
 from cathode_dem.simulate import snapshots
 
 from tests.conftest import ROOT, corrupt_hdf5_chunk, snapshot_record

@@ -15,29 +15,18 @@ cluster); the overlap and travel limits do not, they are about the physics.
 
 from __future__ import annotations
 
-import inspect
 import math
 from pathlib import Path
 
-import numpy as np
-
 from cathode_dem import config as config_mod
 from cathode_dem.config import ROOT, ConfigError, derived_error, short_value
-from cathode_dem.geometry import build as geo
-from cathode_dem.geometry.meshcheck import GeometryError, Mesh
+from cathode_dem.geometry import GeometryError, build
 from cathode_dem.simulate import runplan
 
 #: Memory of the properties job per voxel of its grid: 909 MB maximum RSS for the
 #: default's 432 x 96 x 96 grid (3.98e6 voxels; BENCHMARKS.md, "study default",
 #: properties), interpreter and both solves included.
 BYTES_PER_VOXEL = 230.0
-#: The keyword defaults of ``geometry.build_geometry`` (insertion margin, top cone),
-#: which rule geometry uses, so the model cannot drift from them.
-_BUILD_DEFAULTS = {
-    name: p.default
-    for name, p in inspect.signature(geo.build_geometry).parameters.items()
-    if p.default is not inspect.Parameter.empty
-}
 
 #: The config keys (prefixes) each prediction derives from, to name the ones a user set.
 _TIME_STEP_KEYS = (
@@ -93,94 +82,27 @@ COSTS = (
 
 
 def dimension_model(config: dict, root: Path = ROOT) -> dict:
-    """The scaled extruder as rule geometry records it in geometry.json, without meshes.
+    """The scaled extruder as rule geometry records it in geometry.json, without writing it.
 
-    The same steps as ``geometry.build_geometry`` up to the volumes, on the same
-    structured grids built in memory (~20 ms), but no STL text and none of the
-    element or clearance checks, which rule geometry still runs. The dimensions,
-    inlet blocks, box and volumes the run plan reads equal the job's to the STL's
-    10-digit rounding (tests/unit/test_budget.py). A parameter that makes the
+    ``geometry.build.scaled_extruder``: the job's meshes and numbers, less the element
+    and clearance checks, which rule geometry still runs. A parameter that makes the
     extruder impossible is a ConfigError naming the geometry keys the user set.
     """
     g = config["geometry"]
     lab = config_mod.check_lab_parameters(config, root)
     try:
-        res = geo._resolution(dict(g.get("resolution") or {}))
-        scale = g["outlet_diameter"] / lab["outlet_diameter"]
-        scaled = {k: lab[k] * scale for k in geo.LENGTH_KEYS} | {k: lab[k] for k in geo.OTHER_KEYS}
-        scaled["outlet_diameter"] = g["outlet_diameter"]
-        scaled["filament_length"] = g["filament_length_diameters"] * g["outlet_diameter"]
-        for key in ("intermesh_clearance", "barrel_clearance"):
-            if scaled[key] < g["min_clearance"]:
-                raise GeometryError(
-                    f"lab parameter {key} scales to {scaled[key]:.3g} m, below min_clearance "
-                    f"{g['min_clearance']:.3g} m"
-                )
-        d = geo._Dims(scaled, g["keep_length_fraction"] * scaled["screw_length"])
-        left, right = geo._screws(d)
-        cone = geo._top_cone(
-            d, _BUILD_DEFAULTS["top_cone_half_angle_deg"], _BUILD_DEFAULTS["top_cone_max_rise"]
-        )
-        raw = {s.name: geo._screw_mesh(d, s, res, cone) for s in (left, right)}
-        raw |= geo._wall_meshes(d, left, res)
-        screw_top_z = max(float(raw[s][0][:, 2].max()) for s in geo.SCREWS)
-        inlets = geo._inlets(
-            d, raw["lid"][0][:-2], screw_top_z, _BUILD_DEFAULTS["insertion_margin"]
-        )
+        return build.scaled_extruder(
+            lab,
+            g["outlet_diameter"],
+            g["keep_length_fraction"],
+            g["filament_length_diameters"],
+            g.get("resolution") or {},
+            g["min_clearance"],
+        ).geometry
     except GeometryError as err:
         raise derived_error(
             config, ("geometry",), f"the scaled extruder cannot be built: {err}", root
         ) from None
-    for key, inlet in inlets.items():
-        raw[f"inlet_{key}"] = geo._block_face(inlet["block"])
-        inlet["face"] = f"inlet_{key}.stl"
-
-    static = np.vstack([pts for name, (pts, _) in raw.items() if name not in geo.SCREWS])
-    swept = [geo._swept_bounds(Mesh(s.name, *raw[s.name]), s) for s in (left, right)]
-    lo = np.min([static.min(axis=0), *(b[0] for b in swept)], axis=0)
-    hi = np.max([static.max(axis=0), *(b[1] for b in swept)], axis=0)
-    margin = 0.05 * float((hi - lo).max())
-    box = np.ravel(np.column_stack([lo - margin, hi + margin])).tolist()
-
-    barrel_volume = -geo._tube_volume(*raw["barrel"]) - geo._tube_volume(*raw["die"])
-    screw_volume = sum(geo._tube_volume_below(*raw[s], d.z_top) for s in geo.SCREWS)
-    screw_volume_total = sum(geo._tube_volume(*raw[s]) for s in geo.SCREWS)
-    wall_names = (*geo.SCREWS, *geo.WALL_MESHES)
-    r_out = 0.5 * g["outlet_diameter"]
-    return {
-        "estimate": "budget.dimension_model: geometry.json without meshes or mesh checks",
-        "scale_factor": scale,
-        "outlet_diameter": g["outlet_diameter"],
-        "keep_length_fraction": g["keep_length_fraction"],
-        "filament_length_diameters": g["filament_length_diameters"],
-        "scaled": geo._scaled_dimensions(d, cone, scale, sum(len(raw[n][1]) for n in wall_names)),
-        "meshes": {name: f"{name}.stl" for name in wall_names},
-        "screws": {
-            s.name: {
-                "mesh": f"{s.name}.stl",
-                "origin": s.origin.tolist(),
-                "axis": s.axis.tolist(),
-                "sense": s.sense,
-                "handedness": "right" if s.hand > 0 else "left",
-            }
-            for s in (left, right)
-        },
-        "inlets": inlets,
-        "filament": {
-            "origin": [0.0, 0.0, 0.0],
-            "axis": [0.0, 0.0, -1.0],
-            "radius": r_out,
-            "length": scaled["filament_length"],
-        },
-        "box": box,
-        "volumes": {
-            "free_volume": barrel_volume - screw_volume,
-            "barrel_volume": barrel_volume,
-            "screw_volume": screw_volume,
-            "screw_volume_in_throat": screw_volume_total - screw_volume,
-            "filament_volume": math.pi * r_out**2 * scaled["filament_length"],
-        },
-    }
 
 
 def property_grid(config: dict) -> dict:

@@ -258,9 +258,7 @@ def check_figures(config: dict, case_names: list[str]) -> None:
 def check_lab_parameters(config: dict, root: Path = ROOT) -> dict:
     """The lab-scale extruder file (``geometry.lab_parameters``), checked as rule geometry
     will check it, so a mistake in it stops the workflow at start-up; returns its values."""
-    from cathode_dem.geometry import (
-        build as geometry,  # numpy and the mesh checks: only needed here
-    )
+    from cathode_dem.geometry import GeometryError, lab  # lab imports this module
 
     name = config["geometry"]["lab_parameters"]
     where = f"geometry.lab_parameters = {name!r}"
@@ -268,8 +266,8 @@ def check_lab_parameters(config: dict, root: Path = ROOT) -> dict:
     if not path.is_file():
         raise ConfigError(f"{where}: file not found")
     try:
-        return geometry.load_lab_parameters(path)
-    except geometry.GeometryError as err:
+        return lab.load_lab_parameters(path)
+    except GeometryError as err:
         raise ConfigError(f"{where}: {err}") from None
 
 

@@ -3,13 +3,13 @@
 from pathlib import Path
 
 from cathode_dem import stage
-from cathode_dem.geometry import build as geometry
+from cathode_dem.geometry import build, lab
 
 
 def main(smk):
     cfg = smk.params.geometry
-    geometry.build_geometry(
-        lab=geometry.load_lab_parameters(Path(smk.input.lab)),
+    build.build_geometry(
+        lab=lab.load_lab_parameters(Path(smk.input.lab)),
         outlet_diameter=cfg["outlet_diameter"],
         keep_length_fraction=cfg["keep_length_fraction"],
         filament_length_diameters=cfg["filament_length_diameters"],

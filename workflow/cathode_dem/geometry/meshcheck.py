@@ -13,14 +13,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from cathode_dem.geometry import GeometryError
+
 #: LIGGGHTS hard limit: no element angle below this (degrees).
 LIGGGHTS_MIN_ANGLE_DEG = 0.0181185
 #: LIGGGHTS limit on neighbours (elements sharing an edge) per element.
 LIGGGHTS_MAX_NEIGHBOURS = 5
-
-
-class GeometryError(ValueError):
-    """A geometry parameter or mesh that LIGGGHTS would reject or that would break the model."""
 
 
 @dataclass(frozen=True)
@@ -339,11 +337,6 @@ def _distance(a: _Prepared, b: _Prepared, cutoff: float) -> tuple[float, int, in
         if d[k] < best:
             best, best_i, best_j = float(d[k]), int(i[chunk[k]]), int(j[chunk[k]])
     return best, best_i, best_j
-
-
-def mesh_distance(a: Mesh, b: Mesh, cutoff: float) -> float:
-    """Smallest distance between meshes ``a`` and ``b`` (0 if they intersect), capped."""
-    return _distance(_prepare(a.vertices, a.faces), _prepare(b.vertices, b.faces), cutoff)[0]
 
 
 def check_screw_clearances(

@@ -8,7 +8,6 @@ with the physical system (docs/model.md; ``python -m cathode_dem.simulate.groups
 from __future__ import annotations
 
 import math
-import tempfile
 from pathlib import Path
 
 from cathode_dem import config as config_mod
@@ -166,7 +165,7 @@ def group_configs(root: Path) -> dict[str, dict]:
 
 def group_table(root: Path) -> str:
     """Markdown table of the governing groups for the physical system and each preset."""
-    from cathode_dem.geometry import build as geo
+    from cathode_dem.geometry import build, lab
     from cathode_dem.simulate import runplan  # imports this module
 
     configs = group_configs(root)
@@ -175,16 +174,14 @@ def group_table(root: Path) -> str:
     for name, cfg in configs.items():
         cases = {c["case"]: c for c in read_cases(Path(root) / cfg["cases"], cfg)}
         g = cfg["geometry"]
-        with tempfile.TemporaryDirectory() as tmp:
-            geometry = geo.build_geometry(
-                lab=geo.load_lab_parameters(Path(root) / g["lab_parameters"]),
-                outlet_diameter=g["outlet_diameter"],
-                keep_length_fraction=g["keep_length_fraction"],
-                filament_length_diameters=g["filament_length_diameters"],
-                resolution=g.get("resolution", {}),
-                min_clearance=g["min_clearance"],
-                outdir=Path(tmp),
-            )
+        geometry = build.scaled_extruder(
+            lab=lab.load_lab_parameters(Path(root) / g["lab_parameters"]),
+            outlet_diameter=g["outlet_diameter"],
+            keep_length_fraction=g["keep_length_fraction"],
+            filament_length_diameters=g["filament_length_diameters"],
+            resolution=g.get("resolution", {}),
+            min_clearance=g["min_clearance"],
+        ).geometry
         plans[name] = {k: runplan.build_plan(cfg, cases[k], geometry) for k in "CDE"}
         cost[name] = runplan.estimate_cost(plans[name]["C"])
     names = list(configs)

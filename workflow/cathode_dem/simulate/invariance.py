@@ -53,8 +53,9 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from cathode_dem.config import deep_merge, preset_configs
-from cathode_dem.geometry.build import load_lab_parameters, stl_text
+from cathode_dem.geometry.lab import load_lab_parameters
 from cathode_dem.geometry.meshcheck import Mesh, check_mesh
+from cathode_dem.geometry.stl import stl_text
 from cathode_dem.io import write_json, write_text
 from cathode_dem.properties.contacts import contact_pairs, coordination_numbers, partial_rdfs
 from cathode_dem.section.filament import extract_section
