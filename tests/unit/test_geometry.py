@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 from cathode_dem.geometry import GeometryError
-from cathode_dem.geometry.build import build_geometry
+from cathode_dem.geometry.build import build_geometry, scaled_extruder
 from cathode_dem.geometry.lab import load_lab_parameters
 from cathode_dem.geometry.meshcheck import Mesh, RotatingMesh, check_screw_clearances
 from cathode_dem.geometry.meshes import DEFAULT_RESOLUTION
@@ -79,6 +79,17 @@ def test_lab_file_documents_every_value() -> None:
             above = next(m for m in range(k - 1, -1, -1) if not is_key[m])
             assert lines[above].startswith("#"), f"{line!r} has no comment above it"
     assert set(yaml.safe_load(LAB_FILE.read_text())) == set(load_lab_parameters(LAB_FILE))
+
+
+def test_scaled_extruder_is_the_build_less_its_checks(built: tuple[dict, Path], lab: dict) -> None:
+    """What the start-up budget reads: geometry.json but the checks, the STL text unwritten."""
+    geo, out = built
+    extruder = scaled_extruder(lab, TARGET, KEEP, FILAMENT_DIAMETERS, {}, MIN_CLEARANCE)
+    checks = ("mesh_quality", "min_clearance_found", "checks")
+    assert extruder.geometry == {k: v for k, v in geo.items() if k not in checks}
+    assert sorted(extruder.stl) == sorted(p.stem for p in out.glob("*.stl"))
+    for name, text in extruder.stl.items():
+        assert (out / f"{name}.stl").read_text() == text
 
 
 def test_outlet_diameter_equals_target(built: tuple[dict, Path], lab: dict) -> None:

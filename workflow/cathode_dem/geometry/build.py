@@ -28,6 +28,7 @@ from cathode_dem.geometry.stl import parse_stl, stl_text
 from cathode_dem.io import write_json, write_text
 from cathode_dem.vocabulary import FEEDING_INLETS
 
+#: Mesh names: the static walls the screws must clear, and the two screws.
 WALL_MESHES = ("barrel", "die", "throat", "lid", "filament")
 SCREWS = ("screw_left", "screw_right")
 #: The inlets each feeding strategy feeds through, as geometry.json lists them.

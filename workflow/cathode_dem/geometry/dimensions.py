@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from cathode_dem.geometry import GeometryError
 from cathode_dem.geometry.lab import LENGTH_KEYS, OTHER_KEYS
@@ -39,22 +40,22 @@ class Dimensions:
         tip, feed = self.p[f"{key}_tip"], self.p[f"{key}_feed"]
         return tip + (feed - tip) * np.asarray(s) / self.p["screw_length"]
 
-    def r_tip(self, s):
+    def r_tip(self, s: np.ndarray | float) -> np.ndarray | float:
         return 0.5 * self.lin("screw_tip_diameter", s)
 
-    def r_root(self, s):
+    def r_root(self, s: np.ndarray | float) -> np.ndarray | float:
         return 0.5 * self.lin("screw_root_diameter", s)
 
-    def r_barrel(self, s):
+    def r_barrel(self, s: np.ndarray | float) -> np.ndarray | float:
         return self.r_tip(s) + self.p["barrel_clearance"]
 
-    def centre_distance(self, s):
+    def centre_distance(self, s: np.ndarray | float) -> np.ndarray | float:
         return self.r_tip(s) + self.r_root(s) + self.p["intermesh_clearance"]
 
-    def q_land(self, s):
+    def q_land(self, s: np.ndarray | float) -> np.ndarray | float:
         return self.lin("flight_width", s) / self.lin("pitch", s)
 
-    def q_flank(self, s):
+    def q_flank(self, s: np.ndarray | float) -> np.ndarray | float:
         depth = self.r_tip(s) - self.r_root(s)
         return depth * math.tan(math.radians(self.p["flank_angle_deg"])) / self.lin("pitch", s)
 
@@ -62,12 +63,12 @@ class Dimensions:
     def _dp(self) -> float:
         return (self.p["pitch_feed"] - self.p["pitch_tip"]) / self.p["screw_length"]
 
-    def phase(self, s):
+    def phase(self, s: np.ndarray | float) -> np.ndarray | float:
         """Flight pitches between the tip end and ``s`` (the pitch varies linearly)."""
         s, p0, k = np.asarray(s, float), self.p["pitch_tip"], self._dp
         return s / p0 if abs(k) < 1e-12 else np.log1p(k * s / p0) / k
 
-    def phase_inverse(self, t):
+    def phase_inverse(self, t: np.ndarray | float) -> np.ndarray | float:
         t, p0, k = np.asarray(t, float), self.p["pitch_tip"], self._dp
         return t * p0 if abs(k) < 1e-12 else p0 * np.expm1(k * t) / k
 
@@ -137,7 +138,8 @@ class Screw:
     hand: int  # +1 right-handed flight; -sense so that the flights convey toward the die
     phase0: float  # flight phase offset (pitches): 1/2 puts a flight in the other's channel
 
-    def point(self, s, theta, r) -> np.ndarray:
+    def point(self, s: ArrayLike, theta: ArrayLike, r: ArrayLike) -> np.ndarray:
+        """Points at axial distance ``s``, angle ``theta`` (rad, from ``u``), radius ``r``."""
         s, theta, r = (np.asarray(x, float)[..., None] for x in (s, theta, r))
         return self.origin - s * self.axis + r * (np.cos(theta) * self.u + np.sin(theta) * self.v)
 
@@ -186,7 +188,7 @@ class TopCone:
     s_base: float  # the cone meets the root (core) radius
     s_flight: float  # the cone meets the flight tips: full flights below
 
-    def radius(self, s):
+    def radius(self, s: np.ndarray | float) -> np.ndarray | float:
         return (self.s_apex - np.asarray(s, float)) * math.tan(self.half_angle)
 
 
