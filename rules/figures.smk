@@ -29,7 +29,7 @@ rule fig2_geometry:
     """Fig. 2: the particles and the extruder (barrel, screws, inlets, outlet, filament)."""
     input:
         geometry=rules.geometry.output.geometry,
-        code=plot_code("geometry_figure"),
+        code=plot_code("fig2_geometry"),
     output:
         pdf=f"{FIGURES}/fig2_geometry.pdf",
         png=report(

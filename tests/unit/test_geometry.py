@@ -463,12 +463,12 @@ def test_rejects_screws_wider_than_the_gap(lab: dict, tmp_path: Path) -> None:
 def test_fig2_shows_this_geometry_and_the_preset_particles(
     built: tuple[dict, Path], tmp_path: Path
 ) -> None:
-    from cathode_dem.figures.geometry_figure import render_geometry_figure
+    from cathode_dem.figures.fig2_geometry import render_fig2_geometry
     from matplotlib.image import imread
 
     geo, out = built
     pdf, png = tmp_path / "fig2.pdf", tmp_path / "fig2.png"
-    fig = render_geometry_figure(out, pdf, png, AM_DIAMETER, BC_DIAMETER)
+    fig = render_fig2_geometry(out, pdf, png, AM_DIAMETER, BC_DIAMETER)
     image = imread(png)[..., :3]
     assert pdf.stat().st_size > 10_000
     assert image.shape[0] > 500 and image.shape[1] > 1000

@@ -39,7 +39,7 @@ from tests import figure_checks as fc
 
 #: The figure modules the rules of rules/figures.smk pass to plot_code().
 RULE_MODULES = (
-    "geometry_figure",
+    "fig2_geometry",
     "fig3_mixing",
     "fig4_filling",
     "microstructure",

@@ -6,9 +6,9 @@ from cathode_dem import stage
 
 
 def main(smk):
-    from cathode_dem.figures.geometry_figure import render_geometry_figure
+    from cathode_dem.figures.fig2_geometry import render_fig2_geometry
 
-    render_geometry_figure(
+    render_fig2_geometry(
         Path(smk.input.geometry).parent,
         Path(smk.output.pdf),
         Path(smk.output.png),

@@ -1,1 +1,1 @@
-"""Stage cases (rules/cases.smk): the case table and its sweeps."""
+"""Stage case_matrix (rules/cases.smk): the case table and its sweeps."""

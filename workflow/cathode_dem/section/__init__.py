@@ -1,1 +1,1 @@
-"""section"""
+"""Stage section (rules/section.smk): the filament section cut from the final snapshot."""

@@ -116,7 +116,7 @@ def _table(ax: plt.Axes, geo: dict) -> None:
             cell.set_text_props(weight="bold")
 
 
-def render_geometry_figure(
+def render_fig2_geometry(
     geometry_dir: Path, pdf: Path, png: Path, am_diameter: float, bc_diameter: float
 ) -> plt.Figure:
     """Fig. 2 from geometry.json and the STL meshes in ``geometry_dir``, saved as PDF and PNG.
