@@ -15,7 +15,7 @@ from cathode_dem.simulate.materials import pair_map
 from cathode_dem.vocabulary import ATOM_TYPES, MATERIAL_TYPES
 
 PAIR_STYLE = "model hertz tangential history cohesion sjkr rolling_friction cdt"
-#: Column names of the deck's thermo output, in order (parsed by ``runcontrol``).
+#: Column names of the deck's thermo output, in order (parsed by ``liggghts_log``).
 THERMO_COLUMNS = (
     "step",
     "time",
@@ -41,25 +41,50 @@ THERMO_COLUMNS = (
 SNAPSHOT_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "radius")
 
 
-def _num(value: float) -> str:
-    """Format a number for LIGGGHTS: full precision, never locale- or config-dependent text."""
+def deck_number(value: float) -> str:
+    """A number as deck text: full precision, never locale- or config-dependent text."""
     return repr(float(value))
 
 
-def _pair_matrix(name: str, values: dict[tuple[str, str], float]) -> str:
+def pair_property_line(name: str, values: dict[tuple[str, str], float]) -> str:
     """A ``property/global ... peratomtypepair`` line over AM, BC, wall (row-major)."""
-    flat = [_num(values[(a, b)]) for a in MATERIAL_TYPES for b in MATERIAL_TYPES]
+    flat = [deck_number(values[(a, b)]) for a in MATERIAL_TYPES for b in MATERIAL_TYPES]
     return f"fix m_{name} all property/global {name} peratomtypepair 3 " + " ".join(flat)
 
 
-def _per_type(name: str, values: dict[str, float]) -> str:
-    flat = [_num(values[t]) for t in MATERIAL_TYPES]
+def type_property_line(name: str, values: dict[str, float]) -> str:
+    """A ``property/global ... peratomtype`` line over AM, BC, wall."""
+    flat = [deck_number(values[t]) for t in MATERIAL_TYPES]
     return f"fix m_{name} all property/global {name} peratomtype " + " ".join(flat)
+
+
+def physics_lines(numbers: dict) -> list[str]:
+    """Neighbour list, material properties, contact model, time step and gravity.
+
+    ``numbers`` is a plan, or any dict with its keys ``soft_particles``,
+    ``neighbor_skin``, ``materials``, ``dt`` and ``gravity``.
+    """
+    mat = numbers["materials"]
+    lines = ["soft_particles yes"] if numbers["soft_particles"] else []
+    return lines + [
+        f"neighbor {deck_number(numbers['neighbor_skin'])} bin",
+        "neigh_modify delay 0",
+        type_property_line("youngsModulus", mat["youngs_modulus"]),
+        type_property_line("poissonsRatio", mat["poisson_ratio"]),
+        pair_property_line("coefficientRestitution", pair_map(mat["restitution"])),
+        pair_property_line("coefficientFriction", pair_map(mat["friction"])),
+        pair_property_line("coefficientRollingFriction", pair_map(mat["rolling_friction"])),
+        pair_property_line("cohesionEnergyDensity", pair_map(mat["cohesion_energy_density"])),
+        f"pair_style gran {PAIR_STYLE}",
+        "pair_coeff * *",
+        f"timestep {deck_number(numbers['dt'])}",
+        f"fix gravity all gravity {deck_number(numbers['gravity'])} vector 0.0 0.0 -1.0",
+    ]
 
 
 def render_deck(plan: dict) -> str:
     """The complete LIGGGHTS input of one case (see module docstring for its variables)."""
-    box = " ".join(_num(v) for v in plan["box"])
+    box = " ".join(deck_number(v) for v in plan["box"])
     mat = plan["materials"]
     lines = [
         f"# LIGGGHTS deck of case {plan['case']} (study {plan['study']}), from its plan.json",
@@ -79,22 +104,7 @@ def render_deck(plan: dict) -> str:
         '  "newton off"',
         "communicate single vel yes",
     ]
-    if plan["soft_particles"]:
-        lines.append("soft_particles yes")
-    lines += [
-        f"neighbor {_num(plan['neighbor_skin'])} bin",
-        "neigh_modify delay 0",
-        _per_type("youngsModulus", mat["youngs_modulus"]),
-        _per_type("poissonsRatio", mat["poisson_ratio"]),
-        _pair_matrix("coefficientRestitution", pair_map(mat["restitution"])),
-        _pair_matrix("coefficientFriction", pair_map(mat["friction"])),
-        _pair_matrix("coefficientRollingFriction", pair_map(mat["rolling_friction"])),
-        _pair_matrix("cohesionEnergyDensity", pair_map(mat["cohesion_energy_density"])),
-        f"pair_style gran {PAIR_STYLE}",
-        "pair_coeff * *",
-        f"timestep {_num(plan['dt'])}",
-        f"fix gravity all gravity {_num(plan['gravity'])} vector 0.0 0.0 -1.0",
-    ]
+    lines += physics_lines(plan)
     wall_type = ATOM_TYPES["wall"]
     for name in plan["wall_meshes"]:
         lines.append(
@@ -106,11 +116,11 @@ def render_deck(plan: dict) -> str:
         f"meshes {' '.join(plan['wall_meshes'])}"
     )
     for name, screw in plan["screws"].items():
-        origin = " ".join(_num(v) for v in screw["origin"])
-        axis = " ".join(_num(v) for v in screw["axis"])
+        origin = " ".join(deck_number(v) for v in screw["origin"])
+        axis = " ".join(deck_number(v) for v in screw["axis"])
         lines.append(
             f"fix rotate_{name} all move/mesh mesh {name} rotate origin {origin} "
-            f"axis {axis} period {_num(screw['period'])}"
+            f"axis {axis} period {deck_number(screw['period'])}"
         )
     lines.append(f"fix outlet_face all mesh/surface/planar file meshes/outlet.stl type {wall_type}")
     lines += ["group am type 1", "group bc type 2"]
@@ -118,21 +128,22 @@ def render_deck(plan: dict) -> str:
         key = ptype.lower()
         lines += [
             f"fix template_{key} all particletemplate/sphere {seeds[0]} atom_type "
-            f"{ATOM_TYPES[ptype]} density constant {_num(mat['density'][ptype])} "
-            f"radius constant {_num(mat['diameter'][ptype] / 2)} volume_limit 1e-24",
+            f"{ATOM_TYPES[ptype]} density constant {deck_number(mat['density'][ptype])} "
+            f"radius constant {deck_number(mat['diameter'][ptype] / 2)} volume_limit 1e-24",
             f"fix dist_{key} all particledistribution/discrete {seeds[1]} 1 template_{key} 1.0",
         ]
     for ptype in ("AM", "BC"):
         key = ptype.lower()
         feed = plan["feed"][ptype]
-        block = " ".join(_num(v) for v in feed["block"])
+        block = " ".join(deck_number(v) for v in feed["block"])
         lines += [
             f"region inlet_{key} block {block} units box volume_limit 1e-24",
             f'if "${{feed_{key}}} == 1" then &',
             f'  "fix feed_{key} {key} insert/rate/region seed {plan["seeds"][ptype][2]} '
-            f"distributiontemplate dist_{key} nparticles INF massrate {_num(feed['mass_rate'])} "
+            f"distributiontemplate dist_{key} nparticles INF "
+            f"massrate {deck_number(feed['mass_rate'])} "
             f"insert_every {feed['insert_every']} overlapcheck yes all_in yes "
-            f"vel constant 0.0 0.0 {_num(-feed['velocity'])} "
+            f"vel constant 0.0 0.0 {deck_number(-feed['velocity'])} "
             f'region inlet_{key} ntry_mc 10000" &',
             f'  "variable in_{key} equal f_feed_{key}[2]" &',
             f'  "variable n_in_{key} equal f_feed_{key}[1]" &',
@@ -144,8 +155,9 @@ def render_deck(plan: dict) -> str:
     if prefill:
         c = prefill["cylinder"]
         lines.append(
-            f"region prefill cylinder z {_num(c['x'])} {_num(c['y'])} {_num(c['radius'])} "
-            f"{_num(c['zlo'])} {_num(c['zhi'])} units box volume_limit 1e-24"
+            f"region prefill cylinder z {deck_number(c['x'])} {deck_number(c['y'])} "
+            f"{deck_number(c['radius'])} {deck_number(c['zlo'])} {deck_number(c['zhi'])} "
+            "units box volume_limit 1e-24"
         )
     for ptype in ("AM", "BC"):
         key = ptype.lower()
@@ -154,7 +166,7 @@ def render_deck(plan: dict) -> str:
                 'if "${resume} == 0" then &',
                 f'  "fix prefill_{key} {key} insert/pack seed {plan["seeds"][ptype][3]} '
                 f"distributiontemplate dist_{key} insert_every once overlapcheck yes all_in yes "
-                f"volumefraction_region {_num(prefill['volume_fraction'][ptype])} "
+                f"volumefraction_region {deck_number(prefill['volume_fraction'][ptype])} "
                 f'region prefill ntry_mc 10000" &',
                 f'  "variable n_pre_{key} equal f_prefill_{key}[1]" &',
                 "else &",
@@ -176,7 +188,7 @@ def render_deck(plan: dict) -> str:
         "variable n_am equal count(am)",
         "variable n_bc equal count(bc)",
         f"fix timestep_check all check/timestep/gran {plan['thermo_every']} "
-        f"{_num(plan['rayleigh_fraction'] * 1.0001)} 1.0",
+        f"{deck_number(plan['rayleigh_fraction'] * 1.0001)} 1.0",
         "thermo_style custom " + " ".join(THERMO_COLUMNS),
         f"thermo {plan['thermo_every']}",
         "thermo_modify lost ignore norm no",

@@ -59,7 +59,7 @@ from cathode_dem.io import write_json, write_text
 from cathode_dem.properties.contacts import contact_pairs, coordination_numbers, partial_rdfs
 from cathode_dem.section.filament import extract_section
 from cathode_dem.simulate import materials as mat
-from cathode_dem.simulate.deck import PAIR_STYLE, _num, _pair_matrix, _per_type
+from cathode_dem.simulate.deck import PAIR_STYLE, deck_number, physics_lines
 from cathode_dem.simulate.snapshots import read_dump
 from cathode_dem.vocabulary import ATOM_TYPES
 
@@ -388,7 +388,7 @@ def _box(die: Die, z_top: float, margin: float = 2e-6) -> list[float]:
 
 def _z(z: float) -> str:
     """A height in LIGGGHTS's coordinates."""
-    return _num(z + Z_OFFSET)
+    return deck_number(z + Z_OFFSET)
 
 
 def _read(path: Path | str) -> dict:
@@ -403,8 +403,7 @@ def _read(path: Path | str) -> dict:
 
 def _head(settings: dict, start: str) -> list[str]:
     """Deck start: box (``create_box`` or ``read_data`` line given), materials, contact model."""
-    m = settings["materials"]
-    lines = [
+    return [
         "atom_style granular",
         "atom_modify map array",
         "boundary f f f",
@@ -413,22 +412,7 @@ def _head(settings: dict, start: str) -> list[str]:
         "units si",
         "processors 1 1 1",
         start,
-    ]
-    if settings["soft_particles"]:
-        lines.append("soft_particles yes")
-    return lines + [
-        f"neighbor {_num(settings['neighbor_skin'])} bin",
-        "neigh_modify delay 0",
-        _per_type("youngsModulus", m["youngs_modulus"]),
-        _per_type("poissonsRatio", m["poisson_ratio"]),
-        _pair_matrix("coefficientRestitution", mat.pair_map(m["restitution"])),
-        _pair_matrix("coefficientFriction", mat.pair_map(m["friction"])),
-        _pair_matrix("coefficientRollingFriction", mat.pair_map(m["rolling_friction"])),
-        _pair_matrix("cohesionEnergyDensity", mat.pair_map(m["cohesion_energy_density"])),
-        f"pair_style gran {PAIR_STYLE}",
-        "pair_coeff * *",
-        f"timestep {_num(settings['dt'])}",
-        f"fix gravity all gravity {_num(settings['gravity'])} vector 0.0 0.0 -1.0",
+        *physics_lines(settings),
     ]
 
 
@@ -450,7 +434,7 @@ def _thermo(every: int, settings: dict) -> list[str]:
     return [
         "fix integrate all nve/sphere",
         f"fix ts all check/timestep/gran {every} "
-        f"{_num(settings['rayleigh_fraction'] * 1.0001)} 1.0",
+        f"{deck_number(settings['rayleigh_fraction'] * 1.0001)} 1.0",
         "group am type 1",
         "group bc type 2",
         "variable n_am equal count(am)",
@@ -469,31 +453,31 @@ def render_insertion_deck(settings: dict, protocol: Protocol, layout: dict) -> s
     f_am, f_bc = settings["number_fractions"]["AM"], settings["number_fractions"]["BC"]
     lines = _head(
         settings,
-        f"region domain block {' '.join(_num(v) for v in layout['box'])} units box\n"
+        f"region domain block {' '.join(deck_number(v) for v in layout['box'])} units box\n"
         "create_box 3 domain",
     )
     lines += _walls(layout["meshes"])
     for ptype, key in (("AM", "am"), ("BC", "bc")):
         lines.append(
             f"fix template_{key} all particletemplate/sphere {SEEDS[key]} atom_type "
-            f"{ATOM_TYPES[ptype]} density constant {_num(m['density'][ptype])} "
-            f"radius constant {_num(m['diameter'][ptype] / 2)} volume_limit 1e-24"
+            f"{ATOM_TYPES[ptype]} density constant {deck_number(m['density'][ptype])} "
+            f"radius constant {deck_number(m['diameter'][ptype] / 2)} volume_limit 1e-24"
         )
     lines += [
         # number fractions: the formulation's volume fractions (MODEL.md)
         f"fix dist all particledistribution/discrete/numberbased {SEEDS['dist']} 2 "
-        f"template_am {_num(f_am)} template_bc {_num(f_bc)}",
-        f"region plug_barrel cylinder z 0.0 0.0 {_num(die.r_barrel - inset)} "
+        f"template_am {deck_number(f_am)} template_bc {deck_number(f_bc)}",
+        f"region plug_barrel cylinder z 0.0 0.0 {deck_number(die.r_barrel - inset)} "
         f"{_z(die.cone_height)} {_z(layout['z_plug_top'])} units box volume_limit 1e-24",
-        f"region plug_cone cone z 0.0 0.0 {_num(die.r_outlet - inset)} "
-        f"{_num(die.r_barrel - inset)} {_z(inset)} {_z(die.cone_height)} units box "
+        f"region plug_cone cone z 0.0 0.0 {deck_number(die.r_outlet - inset)} "
+        f"{deck_number(die.r_barrel - inset)} {_z(inset)} {_z(die.cone_height)} units box "
         "volume_limit 1e-24",
     ]
     for region in ("barrel", "cone"):
         lines.append(
             f"fix plug_{region} all insert/pack seed {SEEDS[region]} distributiontemplate dist "
             "insert_every once overlapcheck yes all_in yes "
-            f"volumefraction_region {_num(protocol.insert_volume_fraction)} "
+            f"volumefraction_region {deck_number(protocol.insert_volume_fraction)} "
             f"region plug_{region} ntry_mc 10000"
         )
     lines += _thermo(1, settings)
@@ -519,7 +503,7 @@ def render_motion_deck(
         lines.append(f"# {name}")
         if velocity:
             lines.append(
-                f"fix move_{name} all move/mesh mesh piston linear 0.0 0.0 {_num(velocity)}"
+                f"fix move_{name} all move/mesh mesh piston linear 0.0 0.0 {deck_number(velocity)}"
             )
         if frames and frames[0] == name:
             lines.append(f"dump frames all custom {frames[1]} dumps/frame_*.dump {DUMP_COLUMNS}")
@@ -543,9 +527,9 @@ def write_data(path: Path, snap: dict, box: list[float], densities: dict[str, fl
         f"{len(snap['id'])} atoms",
         "3 atom types",
         "",
-        f"{_num(box[0])} {_num(box[1])} xlo xhi",
-        f"{_num(box[2])} {_num(box[3])} ylo yhi",
-        f"{_num(box[4])} {_num(box[5])} zlo zhi",
+        f"{deck_number(box[0])} {deck_number(box[1])} xlo xhi",
+        f"{deck_number(box[2])} {deck_number(box[3])} ylo yhi",
+        f"{deck_number(box[4])} {deck_number(box[5])} zlo zhi",
         "",
         "Atoms",
         "",
@@ -553,8 +537,8 @@ def write_data(path: Path, snap: dict, box: list[float], densities: dict[str, fl
     for k, (i, t) in enumerate(zip(snap["id"], snap["type"], strict=True)):
         x = snap["x"][k]
         lines.append(
-            f"{int(i)} {int(t)} {_num(2.0 * snap['radius'][k])} {_num(density[int(t)])} "
-            f"{_num(x[0])} {_num(x[1])} {_z(x[2])}"
+            f"{int(i)} {int(t)} {deck_number(2.0 * snap['radius'][k])} "
+            f"{deck_number(density[int(t)])} {deck_number(x[0])} {deck_number(x[1])} {_z(x[2])}"
         )
     write_text(path, "\n".join(lines) + "\n")
 
