@@ -47,13 +47,13 @@ def reduced_materials(default_config):
 
     Unnamed reductions are the study's (E/1000, nothing else scaled); gravity is the preset's.
     """
-    from cathode_dem.simulate import materials as mat
+    from cathode_dem.simulate import materials
 
-    f = mat.formulation_from_components(
+    f = materials.formulation_from_components(
         default_config["formulation"]["components"], default_config["formulation"]["am_components"]
     )
     study = {
-        "stiffness_divisor": mat.STUDY_STIFFNESS_DIVISOR,
+        "stiffness_divisor": materials.STUDY_STIFFNESS_DIVISOR,
         "density_factor": 1.0,
         "gravity_factor": 1.0,
         "cohesion_exponent": 1.0,
@@ -61,7 +61,7 @@ def reduced_materials(default_config):
     }
 
     def reduce(**reductions):
-        return mat.simulated_materials(
+        return materials.simulated_materials(
             default_config["materials"],
             f,
             default_config["cohesion"]["low"],

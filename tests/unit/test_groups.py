@@ -1,8 +1,7 @@
 """Dimensionless groups: what each reduction law keeps and what it moves."""
 
 import pytest
-from cathode_dem.simulate import groups
-from cathode_dem.simulate import materials as mat
+from cathode_dem.simulate import groups, materials
 
 STATIC = (
     "cohesion_number_ced_over_estar",
@@ -44,12 +43,12 @@ def test_bond_number_is_the_pull_off_force_over_the_lighter_weight(reduced_mater
     sim = reduced_materials()
     g = _groups(sim, ("AM", "BC"))
     r_am, r_bc = sim.radius["AM"], sim.radius["BC"]
-    force = mat.pull_off_force(
+    force = materials.pull_off_force(
         sim.cohesion_energy_density[("AM", "BC")],
         sim.e_star("AM", "BC"),
-        mat.reduced_radius(r_am, r_bc),
+        materials.reduced_radius(r_am, r_bc),
     )
-    weight = mat.sphere_mass(sim.density["BC"], r_bc) * sim.gravity
+    weight = materials.sphere_mass(sim.density["BC"], r_bc) * sim.gravity
     assert g["bond_number_pull_off_over_weight"] == pytest.approx(force / weight)
     # no cohesion between AM particles: no Bond number to speak of
     assert _groups(sim, ("AM", "AM"))["bond_number_pull_off_over_weight"] == 0.0

@@ -4,11 +4,11 @@ import math
 
 import numpy as np
 import pytest
-from cathode_dem.simulate import materials as mat
+from cathode_dem.simulate import materials
 
 
 def test_formulation_matches_the_study_table(default_config):
-    f = mat.formulation_from_components(
+    f = materials.formulation_from_components(
         default_config["formulation"]["components"], default_config["formulation"]["am_components"]
     )
     # docs/model.md, "Materials and formulation": AM volume fraction 0.347, BC 1006 kg/m3
@@ -18,18 +18,8 @@ def test_formulation_matches_the_study_table(default_config):
     assert f.bc_density == pytest.approx(1006.0, rel=2e-3)
 
 
-def test_volume_to_mass_conversion_round_trips():
-    m_am, m_bc = mat.mass_fractions_from_volume(0.35, 3510.0, 1006.0)
-    assert m_am + m_bc == pytest.approx(1.0)
-    # back to volume: the insertion weights reproduce the 0.35 : 0.65 volume ratio
-    v_am, v_bc = m_am / 3510.0, m_bc / 1006.0
-    assert v_am / (v_am + v_bc) == pytest.approx(0.35)
-    # mass-based weights differ strongly from the volume ratio: a naive use would be wrong
-    assert m_am == pytest.approx(0.6526, abs=1e-3)
-
-
 def test_number_fractions_realise_volume_fractions():
-    f = mat.Formulation(0.35, 0.65, 0.65, 0.35, 3510.0, 1006.0)
+    f = materials.Formulation(0.35, 0.65, 0.65, 0.35, 3510.0, 1006.0)
     n_am, n_bc = f.number_fractions(10e-6, 5e-6)
     v_am = n_am * 10e-6**3
     v_bc = n_bc * 5e-6**3
@@ -41,11 +31,13 @@ def test_rayleigh_time_of_the_study_am_particle(default_config):
     """docs/model.md, "Time step and reductions": pi R sqrt(rho / G) / (0.1631 nu + 0.8766)."""
     am = default_config["materials"]["AM"]
     density = default_config["formulation"]["components"]["LFP"]["density"]
-    youngs = am["youngs_modulus"] / mat.STUDY_STIFFNESS_DIVISOR
+    youngs = am["youngs_modulus"] / materials.STUDY_STIFFNESS_DIVISOR
     nu, radius = am["poisson_ratio"], am["diameter"] / 2
     shear = youngs / (2 * (1 + nu))
     expected = math.pi * radius * math.sqrt(density / shear) / (0.1631 * nu + 0.8766)
-    assert mat.rayleigh_time(radius, density, youngs, nu) == pytest.approx(expected, rel=1e-12)
+    assert materials.rayleigh_time(radius, density, youngs, nu) == pytest.approx(
+        expected, rel=1e-12
+    )
     assert expected == pytest.approx(1.43e-7, rel=0.01)  # E = 125 GPa / 1000, R = 5 um
 
 
@@ -65,8 +57,8 @@ def test_reductions_apply_to_every_material_and_keep_cohesion_number(
     assert co_reduced == pytest.approx(co_study)
     # time step: sqrt(rho / E) grows by sqrt(4 * 100) = 20
     fraction = default_config["simulation"]["rayleigh_fraction"]
-    dt_study = mat.time_step(study, fraction)[0]
-    dt_reduced = mat.time_step(reduced, fraction)[0]
+    dt_study = materials.time_step(study, fraction)[0]
+    dt_reduced = materials.time_step(reduced, fraction)[0]
     assert dt_reduced / dt_study == pytest.approx(20.0)
 
 
@@ -76,16 +68,16 @@ def test_cohesion_exponent_two_thirds_keeps_the_pull_off_force(reduced_materials
     r_star = 0.25 * study.diameter["BC"]
 
     def force(sim):
-        return mat.pull_off_force(
+        return materials.pull_off_force(
             sim.cohesion_energy_density[("BC", "BC")], sim.e_star("BC", "BC"), r_star
         )
 
     assert force(reduced) == pytest.approx(force(study))
-    assert mat.cohesion_overlap(
+    assert materials.cohesion_overlap(
         reduced.cohesion_energy_density[("BC", "BC")], reduced.e_star("BC", "BC")
     ) == pytest.approx(
         100 ** (2 / 3)
-        * mat.cohesion_overlap(
+        * materials.cohesion_overlap(
             study.cohesion_energy_density[("BC", "BC")], study.e_star("BC", "BC")
         )
     )
@@ -99,7 +91,7 @@ def test_stiffness_contrast_cap_limits_stiff_types_only(reduced_materials):
     assert capped.youngs_modulus["wall"] == pytest.approx(25 * free.youngs_modulus["BC"])
     # AM is a near-rigid inclusion in both: the AM-BC contact modulus moves by under 5 %
     assert capped.e_star("AM", "BC") == pytest.approx(free.e_star("AM", "BC"), rel=0.05)
-    assert mat.time_step(capped, 0.2)[0] > 3 * mat.time_step(free, 0.2)[0]
+    assert materials.time_step(capped, 0.2)[0] > 3 * materials.time_step(free, 0.2)[0]
 
 
 def _sjkr_area(r, ri, rj):
@@ -116,7 +108,7 @@ def _net_attraction(delta, ced, e_star, ri, rj):
 def test_cohesion_overlap_balances_hertz_and_liggghts_sjkr():
     ced, e_star, ri, rj = 1e4, 1e6, 2.5e-6, 5e-6
     r_star = ri * rj / (ri + rj)
-    delta = mat.cohesion_overlap(ced, e_star) * r_star
+    delta = materials.cohesion_overlap(ced, e_star) * r_star
     assert abs(_net_attraction(delta, ced, e_star, ri, rj)) < 1e-3 * ced * _sjkr_area(
         ri + rj - delta, ri, rj
     )
@@ -127,6 +119,7 @@ def test_pull_off_force_is_the_largest_net_attraction():
     r_star = ri * rj / (ri + rj)
     deltas = np.linspace(1e-6, 0.2, 20001) * r_star
     largest = max(_net_attraction(d, ced, e_star, ri, rj) for d in deltas)
-    assert mat.pull_off_force(ced, e_star, r_star) == pytest.approx(largest, rel=1e-3)
-    equilibrium = mat.cohesive_force(ced, e_star, r_star)
-    assert equilibrium > mat.pull_off_force(ced, e_star, r_star)
+    assert materials.pull_off_force(ced, e_star, r_star) == pytest.approx(largest, rel=1e-3)
+    # SJKR cohesion at the resting overlap: CED 2 pi R*^2 (delta / R*)
+    equilibrium = ced * 2.0 * math.pi * r_star**2 * materials.cohesion_overlap(ced, e_star)
+    assert equilibrium > materials.pull_off_force(ced, e_star, r_star)

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from cathode_dem import config as config_mod
 from cathode_dem.cases.table import read_cases
-from cathode_dem.simulate import materials as mat
+from cathode_dem.simulate import materials
 
 #: The physical system, for comparison: unreduced moduli, density and gravity, and the
 #: SJKR pull-off force of the study's contacts (CED scaled with exponent 2/3).
@@ -36,18 +36,18 @@ def pair_groups(
     hold; the velocity scale is the flight-tip speed of the modelled screws.
     """
     r = {k: sim.radius[k] for k in (a, b) if k != "wall"}
-    light = min(r, key=lambda k: mat.sphere_mass(sim.density[k], r[k]))
+    light = min(r, key=lambda k: materials.sphere_mass(sim.density[k], r[k]))
     rho, radius = sim.density[light], r[light]
-    r_star = mat.reduced_radius(r[a], r[b]) if b != "wall" else r[a]
+    r_star = materials.reduced_radius(r[a], r[b]) if b != "wall" else r[a]
     es = sim.e_star(a, b)
     ced = sim.cohesion_energy_density.get((a, b), 0.0)
-    weight = mat.sphere_mass(rho, radius) * sim.gravity
-    pull_off = mat.pull_off_force(ced, es, r_star)
+    weight = materials.sphere_mass(rho, radius) * sim.gravity
+    pull_off = materials.pull_off_force(ced, es, r_star)
     d = 2.0 * radius
     cohesive_pressure = pull_off / d**2
     return {
         "cohesion_number_ced_over_estar": ced / es,
-        "cohesive_overlap_over_radius": mat.cohesion_overlap(ced, es),
+        "cohesive_overlap_over_radius": materials.cohesion_overlap(ced, es),
         "pull_off_force": pull_off,
         "bond_number_pull_off_over_weight": pull_off / weight if weight > 0 else None,
         "gravity_overlap_rho_g_d_over_estar": rho * sim.gravity * d / es,
@@ -56,8 +56,12 @@ def pair_groups(
         "inertial_number_cohesive": shear_rate * d * math.sqrt(rho / cohesive_pressure)
         if pull_off > 0
         else None,
-        "impact_overlap_over_radius_at_tip_speed": mat.impact_overlap(rho, radius, es, tip_speed),
-        "impact_overlap_over_radius_at_feed_speed": mat.impact_overlap(rho, radius, es, feed_speed),
+        "impact_overlap_over_radius_at_tip_speed": materials.impact_overlap(
+            rho, radius, es, tip_speed
+        ),
+        "impact_overlap_over_radius_at_feed_speed": materials.impact_overlap(
+            rho, radius, es, feed_speed
+        ),
     }
 
 
@@ -81,7 +85,7 @@ def reduction_report(config: dict, sim, geometry: dict, rpm: float, feed_speed: 
     }
     return {
         "stiffness_divisor": sim.stiffness_divisor,
-        "study_stiffness_divisor": mat.STUDY_STIFFNESS_DIVISOR,
+        "study_stiffness_divisor": materials.STUDY_STIFFNESS_DIVISOR,
         "stiffness_contrast_cap": sim.stiffness_contrast_cap,
         "density_factor": sim.density_factor,
         "gravity_factor": sim.gravity_factor,

@@ -58,7 +58,7 @@ from cathode_dem.geometry.meshcheck import Mesh, check_mesh
 from cathode_dem.io import write_json, write_text
 from cathode_dem.properties.contacts import contact_pairs, coordination_numbers, partial_rdfs
 from cathode_dem.section.filament import extract_section
-from cathode_dem.simulate import materials as mat
+from cathode_dem.simulate import materials
 from cathode_dem.simulate.deck import PAIR_STYLE, deck_number, physics_lines
 from cathode_dem.simulate.snapshots import read_dump
 from cathode_dem.vocabulary import ATOM_TYPES
@@ -247,17 +247,17 @@ def piston_speed(
 
 def run_settings(config: dict, cohesion: str, preset: str) -> dict:
     """A preset's simulated materials (``materials.simulated_materials``), time step, numerics."""
-    formulation = mat.formulation_from_components(
+    formulation = materials.formulation_from_components(
         config["formulation"]["components"], config["formulation"]["am_components"]
     )
-    sim = mat.simulated_materials(
+    sim = materials.simulated_materials(
         config["materials"],
         formulation,
         config["cohesion"][cohesion],
         config["reductions"],
         config["simulation"]["gravity"],
     )
-    dt, t_rayleigh, limiting = mat.time_step(sim, config["simulation"]["rayleigh_fraction"])
+    dt, t_rayleigh, limiting = materials.time_step(sim, config["simulation"]["rayleigh_fraction"])
     f_am, f_bc = formulation.number_fractions(sim.diameter["AM"], sim.diameter["BC"])
     contact = config["contact"]
     ced = {f"{a}-{b}": v for (a, b), v in sim.cohesion_energy_density.items() if a <= b}

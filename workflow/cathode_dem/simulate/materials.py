@@ -61,15 +61,6 @@ def formulation_from_components(components: dict, am_components: list[str]) -> F
     )
 
 
-def mass_fractions_from_volume(
-    am_volume_fraction: float, am_density: float, bc_density: float
-) -> tuple[float, float]:
-    """Mass fractions (AM, BC) for a given AM volume fraction: what mass-based insertion needs."""
-    m_am = am_volume_fraction * am_density
-    m_bc = (1.0 - am_volume_fraction) * bc_density
-    return m_am / (m_am + m_bc), m_bc / (m_am + m_bc)
-
-
 def pair_map(values: dict[str, float]) -> dict[tuple[str, str], float]:
     """Expand config's "A-B" keyed pair values to a symmetric {(A, B): value} map."""
     out: dict[tuple[str, str], float] = {}
@@ -202,11 +193,6 @@ def cohesion_overlap(ced: float, e_star: float) -> float:
     delta / R* = (3 pi CED / (2 E*))^2, independent of size.
     """
     return (1.5 * math.pi * ced / e_star) ** 2
-
-
-def cohesive_force(ced: float, e_star: float, r_star: float) -> float:
-    """SJKR cohesive force at the resting overlap: CED 2 pi R*^2 (delta / R*)."""
-    return ced * 2.0 * math.pi * r_star**2 * cohesion_overlap(ced, e_star)
 
 
 def pull_off_force(ced: float, e_star: float, r_star: float) -> float:

@@ -10,8 +10,7 @@ from __future__ import annotations
 
 import math
 
-from cathode_dem.simulate import groups
-from cathode_dem.simulate import materials as mat
+from cathode_dem.simulate import groups, materials
 from cathode_dem.vocabulary import FEEDING_INLETS, PARTICLE_TYPES
 
 #: Config sections the plan reads; a change elsewhere never reruns a simulation.
@@ -71,14 +70,14 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     study = config["study"]
     sim_cfg = config["simulation"]
     feed_cfg = config["feed"]
-    formulation = mat.formulation_from_components(
+    formulation = materials.formulation_from_components(
         config["formulation"]["components"], config["formulation"]["am_components"]
     )
     cohesion = config["cohesion"][case["cohesion"]]
-    sim = mat.simulated_materials(
+    sim = materials.simulated_materials(
         config["materials"], formulation, cohesion, config["reductions"], sim_cfg["gravity"]
     )
-    dt, t_rayleigh, limiting = mat.time_step(sim, sim_cfg["rayleigh_fraction"])
+    dt, t_rayleigh, limiting = materials.time_step(sim, sim_cfg["rayleigh_fraction"])
     rpm = float(case["rpm"])
     period = 60.0 / rpm
     # Segments and the limit are counted in screw revolutions, so a slower case gets
