@@ -65,17 +65,17 @@ def pair_groups(
     }
 
 
-def reduction_report(config: dict, sim, geometry: dict, rpm: float, feed_speed: float) -> dict:
+def reduction_report(config: dict, sim, geometry: dict, omega: float, feed_speed: float) -> dict:
     """What this preset reduced against the physical system, and the groups that govern the flow.
 
     The velocity scale is the flight-tip speed at the cut (widest modelled) end of the
     screws, the shear rate that speed over the channel depth there. The pull-off force
     is the cohesion scale (Bond number, cohesive inertial number with the cohesive
-    pressure F / d^2). Measured overlaps are added by the run.
+    pressure F / d^2). ``omega`` is the screws' angular speed (rad/s). Measured
+    overlaps are added by the run.
     """
     phys = config["materials"]
     scaled = geometry["scaled"]
-    omega = 2.0 * math.pi * rpm / 60.0
     tip_radius = 0.5 * scaled["screw_tip_diameter_cut"]
     tip_speed = omega * tip_radius
     shear_rate = tip_speed / max(scaled["channel_depth_cut"], 1e-12)

@@ -58,7 +58,7 @@ from cathode_dem.geometry.meshcheck import Mesh, check_mesh
 from cathode_dem.io import write_json, write_text
 from cathode_dem.properties.contacts import contact_pairs, coordination_numbers, partial_rdfs
 from cathode_dem.section.filament import extract_section
-from cathode_dem.simulate import materials
+from cathode_dem.simulate import materials, runplan
 from cathode_dem.simulate.deck import PAIR_STYLE, deck_number, physics_lines
 from cathode_dem.simulate.snapshots import read_dump
 from cathode_dem.vocabulary import ATOM_TYPES
@@ -237,7 +237,7 @@ def piston_speed(
     else:
         source = "given"
     return {
-        "value": math.pi * rpm / 60.0 * tip_diameter,
+        "value": runplan.times_revolutions_per_second(math.pi, rpm) * tip_diameter,
         "case": case,
         "rpm": rpm,
         "tip_diameter": tip_diameter,

@@ -4,7 +4,7 @@ The study's two particle types are AM (LiFePO4 agglomerates) and BC (molten
 polypropylene with carbon nanofibres); the wall is stainless steel. Physical
 values come from config; the reductions a preset applies (stiffness divisor,
 density factor) are applied here only, so every other module sees the
-simulated values and ``runplan.reduction_report`` states what they change.
+simulated values and ``groups.reduction_report`` states what they change.
 """
 
 from __future__ import annotations

@@ -65,6 +65,35 @@ def feed_schedule(strategy: str, segment: int, cycle_segments: int, am_volume_fr
     return (0, 1) if segment % cycle_segments < n_bc else (1, 0)
 
 
+def segment_feed(plan: dict, segment: int) -> tuple[int, int]:
+    """Which powders ``segment`` of the plan's case feeds: (feed_am, feed_bc) as 0/1."""
+    return feed_schedule(
+        plan["feeding"],
+        segment,
+        plan["sequential_cycle_segments"],
+        plan["formulation"]["am_volume_fraction"],
+    )
+
+
+def times_revolutions_per_second(value: float, rpm: float) -> float:
+    """``value`` times the screws' revolutions per second at ``rpm`` (the one rpm / 60).
+
+    A quantity per revolution (volume conveyed, angle turned) becomes one per
+    second; a time in seconds becomes screw revolutions.
+    """
+    return value * rpm / 60.0
+
+
+def simulated_time(plan: dict, steps: int) -> float:
+    """Simulated seconds in ``steps`` time steps of the plan."""
+    return steps * plan["dt"]
+
+
+def revolutions(plan: dict, steps: int) -> float:
+    """Screw revolutions in ``steps`` time steps of the plan."""
+    return float(times_revolutions_per_second(simulated_time(plan, steps), plan["rpm"]))
+
+
 def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     """Resolve one case into its run plan (see module docstring)."""
     study = config["study"]
@@ -191,7 +220,11 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "lost_fraction_limit": sim_cfg["lost_fraction_limit"],
         "snapshot_every_segments": sim_cfg["snapshot_every_segments"],
         "reductions": groups.reduction_report(
-            config, sim, geometry, rpm, max(f["velocity"] for f in feed.values())
+            config,
+            sim,
+            geometry,
+            times_revolutions_per_second(2.0 * math.pi, rpm),
+            max(f["velocity"] for f in feed.values()),
         ),
     }
     return plan
@@ -261,7 +294,7 @@ def conveying_capacity(scaled: dict, rpm: float) -> float:
         * (scaled["screw_tip_diameter_cut"] ** 2 - scaled["screw_root_diameter_cut"] ** 2)
     )
     open_share = 1.0 - scaled["flight_width_feed"] / scaled["pitch_feed"]
-    return 2.0 * area * open_share * scaled["pitch_cut"] * rpm / 60.0
+    return times_revolutions_per_second(2.0 * area * open_share * scaled["pitch_cut"], rpm)
 
 
 def inlet_block(block: list[float], feed_cfg: dict, am_diameter: float) -> list[float]:
