@@ -3,7 +3,7 @@
 Case C of the default preset with ``simulation.max_revolutions`` cut to a few segments
 (``--segments``, default segment length). Stage: ``runcontrol.CaseRun.run`` (one
 LIGGGHTS process per segment: restart read/write, dumps, thermo monitoring,
-progress file, steady-state test) plus ``finalize`` (snapshots.h5, VTK, run.json).
+progress file, steady-state test) plus ``CaseRun.finalize`` (snapshots.h5, VTK, run.json).
 Baseline: the same plan rendered by ``deck.render_deck`` run as one LIGGGHTS
 process from step 0 to the same final step, with the monitoring stripped
 (``check/timestep/gran`` removed, thermo reduced to ``step atoms``); it still writes
@@ -120,8 +120,8 @@ def run_stage(plan: dict, geometry_dir: Path, workdir: Path) -> dict:
     case = runcontrol.CaseRun(plan, render_deck(plan), geometry_dir, workdir / "work", _launcher(1))
     wall_run, cpu_run, progress = cpu_timed(case.run)
     wall_fin, _ = timed(
-        lambda: runcontrol.finalize(
-            case, progress, workdir / "run.json", workdir / "snapshots.h5", workdir / "vtk", "bench"
+        lambda: case.finalize(
+            progress, workdir / "run.json", workdir / "snapshots.h5", workdir / "vtk", "bench"
         )
     )
     segs = progress["segments"]

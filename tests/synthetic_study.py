@@ -5,7 +5,7 @@ particles fed into the extruder ride down around the two screw axes, and a plug
 packs the filament. Each case of the matrix gets its own feed count and plug
 density (more with every case), so its files hold values no other case has.
 From there the pipeline writes everything: ``geometry.build_geometry`` the
-geometry, ``runcontrol.finalize`` run.json, snapshots.h5 and the VTK series, and
+geometry, ``CaseRun.finalize`` run.json, snapshots.h5 and the VTK series, and
 the rule scripts of section, structure, properties and properties_table the
 rest, run on the params their rules in rules/*.smk give them from the preset.
 """
@@ -24,7 +24,7 @@ from cathode_dem.config import mixing_cell_size, section_end_margin, validate
 from cathode_dem.geometry import build as geometry
 from cathode_dem.io import write_json
 from cathode_dem.properties import structure
-from cathode_dem.simulate import runcontrol, runplan, snapshots
+from cathode_dem.simulate import runcontrol, runplan, snapshots, steady_state
 from cathode_dem.simulate.deck import SNAPSHOT_COLUMNS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -190,7 +190,7 @@ def _counts(p: dict, ids: np.ndarray, density: dict) -> tuple[dict, dict]:
 def simulate_case(
     config: dict, case: dict, geo: dict, root: Path, n_fed: int, n_plug: int, seed: int
 ) -> None:
-    """run.json, snapshots.h5 and VTK series of one case, through ``runcontrol.finalize``."""
+    """run.json, snapshots.h5 and VTK series of one case, through ``CaseRun.finalize``."""
     plan = runplan.build_plan(config, case, geo)
     write_json(root / "sim" / case["case"] / "plan.json", plan)
     rng = np.random.default_rng(seed)
@@ -201,19 +201,14 @@ def simulate_case(
     segments, seen = [], np.array([], dtype=np.int64)
     for index in range(n_seg):
         step = (index + 1) * plan["segment_steps"]
-        p = paths.at(step * plan["dt"])
+        p = paths.at(runplan.simulated_time(plan, step))
         dump = f"dumps/segment_{index:05d}.dump"
         _write_dump(work / dump, step, plan["box"], p)
         new = np.setdiff1d(p["id"], seen)
         count, mass = _counts(p, new[new > n_plug], density)
         prefill, _ = _counts(p, new[new <= n_plug], density)
         seen = np.union1d(seen, new)
-        feed_am, feed_bc = runplan.feed_schedule(
-            plan["feeding"],
-            index,
-            plan["sequential_cycle_segments"],
-            plan["formulation"]["am_volume_fraction"],
-        )
+        feed_am, feed_bc = runplan.segment_feed(plan, index)
         result = runcontrol.SegmentResult(
             index=index,
             step_start=index * plan["segment_steps"],
@@ -239,9 +234,7 @@ def simulate_case(
             ),
         )
         segments.append(result.as_dict() | {"restart": "", "dump": dump, "log": ""})
-    stationary, metrics = runcontrol.steady_state(
-        segments, density, plan["steady_state"], plan["segment_time"]
-    )
+    stationary, metrics = steady_state.filled_and_stationary(segments, plan)
     progress = {
         "segments": segments,
         "stop_reason": "steady_state" if stationary else "max_revolutions",
@@ -249,8 +242,7 @@ def simulate_case(
     }
     sim = root / "sim" / case["case"]
     run = runcontrol.CaseRun(plan, "", root / "geometry", work, [])
-    runcontrol.finalize(
-        run,
+    run.finalize(
         progress,
         sim / "run.json",
         sim / "snapshots.h5",

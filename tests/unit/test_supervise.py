@@ -170,19 +170,17 @@ def test_the_launcher_gets_sigterm_when_its_driver_dies(tmp_path):
 
 
 def test_a_new_driver_ends_what_a_dead_one_left_in_the_work_folder(tmp_path):
-    from cathode_dem.simulate.runcontrol import CaseRun
-
     work = tmp_path / "work"
     work.mkdir()
     leftover = subprocess.Popen(["sleep", "60"], cwd=work, start_new_session=True)
     unrelated = subprocess.Popen(["sleep", "60"], cwd=tmp_path, start_new_session=True)
     (work / ".lock").write_text(f'{{"driver": 1, "sessions": [{leftover.pid}, {unrelated.pid}]}}')
-    run = CaseRun({"case": "C"}, "", tmp_path, work, [])
+    lock = supervise.WorkFolderLock(work)
     try:
-        run._lock_handle = run._lock()
+        lock.acquire()
         assert leftover.wait(timeout=5) is not None
         assert unrelated.poll() is None  # not working in this folder: not ours to end
     finally:
-        run.release()
+        lock.release()
         unrelated.kill()
         unrelated.wait()

@@ -27,8 +27,7 @@ def main(smk):
         "case %s: %s, work folder %s", plan["case"], " ".join(launcher), smk.params.workdir
     )
     progress = run.run()
-    record = runcontrol.finalize(
-        run,
+    record = run.finalize(
         progress,
         Path(smk.output.run),
         Path(smk.output.snapshots),

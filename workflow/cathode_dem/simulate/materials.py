@@ -61,6 +61,12 @@ def formulation_from_components(components: dict, am_components: list[str]) -> F
     )
 
 
+def am_volume_fraction_of(masses: dict, densities: dict) -> float | None:
+    """AM volume fraction of AM and BC masses (by type); None when both are zero."""
+    v_am, v_bc = masses["AM"] / densities["AM"], masses["BC"] / densities["BC"]
+    return v_am / (v_am + v_bc) if v_am + v_bc > 0 else None
+
+
 def pair_map(values: dict[str, float]) -> dict[tuple[str, str], float]:
     """Expand config's "A-B" keyed pair values to a symmetric {(A, B): value} map."""
     out: dict[tuple[str, str], float] = {}

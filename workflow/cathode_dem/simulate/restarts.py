@@ -4,7 +4,8 @@ LIGGGHTS writes a restart file with no end marker, so a file cut short (disk ful
 a killed writer) reads as a restart until ``read_restart`` fails on it. A restart
 is therefore checked complete when it is written (its per-rank atom chunks must
 hold the header's atom count), its size and SHA-256 are recorded, and it is
-checked against that record before it is read.
+checked against that record before it is read. Restarts of a different deck or
+mesh set are never read (``fingerprint``).
 """
 
 from __future__ import annotations
@@ -35,6 +36,15 @@ def file_digest(path: Path) -> tuple[int, str]:
             h.update(block)
             size += len(block)
     return size, h.hexdigest()
+
+
+def fingerprint(deck_text: str, mesh_dir: Path) -> str:
+    """Hash of the deck and meshes: restart files are only valid for the same pair."""
+    h = hashlib.sha256(deck_text.encode())
+    for mesh in sorted(mesh_dir.glob("*.stl")):
+        h.update(mesh.name.encode())
+        h.update(mesh.read_bytes())
+    return h.hexdigest()
 
 
 def _restart_header(data: bytes) -> tuple[dict[int, object], int]:

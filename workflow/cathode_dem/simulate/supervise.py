@@ -6,7 +6,9 @@ write the next segment's files after their driver is gone. A session keeps
 them together: every process the launcher starts stays in the session it
 created (unless it calls ``setsid``, which neither Open MPI nor LIGGGHTS do),
 so ending "the run" means signalling every member of that session until none
-is left. Linux only (``/proc``), like the rest of the run control.
+is left. The work folder's lock names that session, so a driver that follows
+one that died ends what it left. Linux only (``/proc``), like the rest of the
+run control.
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import ctypes.util
+import fcntl
+import json
 import logging
 import os
 import signal
@@ -198,3 +202,78 @@ def cwd_of(pid: int) -> Path | None:
         return Path(os.readlink(f"/proc/{pid}/cwd"))
     except OSError:
         return None
+
+
+class WorkFolderInUseError(RuntimeError):
+    """Another driver holds the lock of the work folder (the message names it)."""
+
+
+class WorkFolderLock:
+    """An exclusive lock on a run's work folder: one driver per case at a time.
+
+    The lock file names the holder's LIGGGHTS session; a holder that died
+    without ending it (SIGKILL to the driver itself) left processes that
+    may still write there, so the next holder ends them first.
+    """
+
+    def __init__(self, workdir: Path) -> None:
+        self.workdir = Path(workdir)
+        self._handle: IO[str] | None = None
+
+    def acquire(self, timeout: float = 30.0) -> None:
+        """Take the lock, then end what a dead holder left running here.
+
+        Raises WorkFolderInUseError if another driver still holds it after ``timeout`` s.
+        """
+        self.workdir.mkdir(parents=True, exist_ok=True)
+        handle = open(self.workdir / ".lock", "a+")  # noqa: SIM115 (held for the run)
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    handle.close()
+                    raise WorkFolderInUseError(
+                        f"{self.workdir} is locked by another driver"
+                    ) from None
+                time.sleep(0.5)
+        handle.seek(0)
+        self._end_leftovers(handle.read())
+        handle.seek(0)
+        handle.truncate()
+        handle.write(json.dumps({"driver": os.getpid()}) + "\n")
+        handle.flush()
+        self._handle = handle
+
+    def _end_leftovers(self, holder: str) -> None:
+        """End processes still running in the work folder from a driver that died."""
+        try:
+            sessions = json.loads(holder).get("sessions", []) if holder.strip() else []
+        except json.JSONDecodeError:
+            sessions = []
+        here = self.workdir.resolve()
+        for sid in sessions:
+            ours = [p for p in session_members(sid) if cwd_of(p) == here]
+            if ours:
+                log.warning(
+                    "processes %s of an earlier run still work in %s: ending them", ours, here
+                )
+                end_session(sid, keep=lambda p: cwd_of(p) == here)
+
+    def note_session(self, sid: int) -> None:
+        """Record the running LIGGGHTS session in the lock file (nothing if not held)."""
+        handle = self._handle
+        if handle is None:
+            return
+        handle.seek(0)
+        handle.truncate()
+        handle.write(json.dumps({"driver": os.getpid(), "sessions": [sid]}) + "\n")
+        handle.flush()
+
+    def release(self) -> None:
+        """Unlock the work folder (nothing if not held)."""
+        if self._handle is not None:
+            self._handle.close()
+            self._handle = None

@@ -1,0 +1,33 @@
+"""Thermo rows and error lines of a LIGGGHTS log."""
+
+from cathode_dem.simulate import liggghts_log
+from cathode_dem.simulate.deck import THERMO_COLUMNS
+
+
+def test_parse_thermo_takes_last_run_block():
+    header = "Step Time Atoms KinEng " + " ".join(c[2:] for c in THERMO_COLUMNS[4:-1]) + " CPU"
+    row0 = " ".join(["100"] + ["0"] * (len(THERMO_COLUMNS) - 1))
+    row1 = " ".join(["200"] + ["1.5"] * (len(THERMO_COLUMNS) - 1))
+    text = "\n".join(
+        [
+            "LIGGGHTS",
+            header,
+            "0 " + row0[4:],
+            "Loop time of 1",
+            header,
+            row0,
+            row1,
+            "Loop time of 2 on 1 procs",
+            "System init",
+        ]
+    )
+    rows = liggghts_log.parse_thermo(text)
+    assert [r["step"] for r in rows] == [100, 200]
+    assert rows[1]["v_out_am"] == 1.5
+
+
+def test_liggghts_error_lines_are_collected():
+    errors = liggghts_log.liggghts_errors(
+        "x\nERROR: Lost atoms (foo.cpp:1)\n", "ERROR: Lost atoms (foo.cpp:1)"
+    )
+    assert errors == ["ERROR: Lost atoms (foo.cpp:1)"]

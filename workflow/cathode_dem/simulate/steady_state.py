@@ -1,0 +1,85 @@
+"""When a case may stop: the extruder filled, and its fill level and outlet stationary.
+
+The criterion (``steady_state`` in config, copied into the plan) is judged over
+the segment records the run control keeps in ``progress.json``.
+"""
+
+from __future__ import annotations
+
+from cathode_dem.simulate import materials, runplan
+
+
+def filled(fill_fraction: float, criterion: dict) -> bool:
+    """Is a fill fraction at least the criterion's ``min_fill_fraction``?"""
+    return fill_fraction >= criterion["min_fill_fraction"]
+
+
+def filled_and_stationary(segments: list[dict], plan: dict) -> tuple[bool, dict]:
+    """Is the extruder filled, and are its fill level and outlet stationary?
+
+    Over the last ``window_segments`` (split in two halves): every segment's fill
+    fraction is at least ``min_fill_fraction``, the mean fill of the halves differs
+    by at most ``fill_tolerance`` (absolute), the outlet mass flow by at most
+    ``flow_tolerance`` (relative to the mean) and the outlet AM volume fraction by
+    at most ``am_fraction_tolerance`` (absolute); at least ``min_particles_out``
+    leave in the window. Returns (stationary, metrics of the window).
+    """
+    cfg = plan["steady_state"]
+    densities = plan["materials"]["density"]
+    segment_time = plan["segment_time"]
+    window = cfg["window_segments"]
+    metrics: dict = {"window_segments": window, "segments_available": len(segments)}
+    if len(segments) < window or window < 2:
+        return False, metrics
+    recent = segments[-window:]
+    half = window // 2
+    halves = (recent[:half], recent[half:])
+
+    def summary(part):
+        mass = {t: sum(s["mass_out"][t] for s in part) for t in ("AM", "BC")}
+        n = sum(s["count_out"]["AM"] + s["count_out"]["BC"] for s in part)
+        fill = sum(s["fill_fraction"] for s in part) / len(part)
+        flow = (mass["AM"] + mass["BC"]) / (len(part) * segment_time)
+        return flow, materials.am_volume_fraction_of(mass, densities), n, fill
+
+    (f1, a1, n1, c1), (f2, a2, n2, c2) = summary(halves[0]), summary(halves[1])
+    mean_flow = 0.5 * (f1 + f2)
+    # None: nothing left the outlet in a half, so neither can be judged stationary
+    flow_change = abs(f2 - f1) / mean_flow if mean_flow > 0 else None
+    am_change = abs(a2 - a1) if a1 is not None and a2 is not None else None
+    min_fill = min(s["fill_fraction"] for s in recent)
+    is_filled = filled(min_fill, cfg)
+    metrics.update(
+        outlet_mass_flow=mean_flow,
+        outlet_mass_flow_halves=[f1, f2],
+        outlet_flow_relative_change=flow_change,
+        outlet_am_volume_fraction_halves=[a1, a2],
+        outlet_am_fraction_change=am_change,
+        particles_out_in_window=n1 + n2,
+        fill_fraction_halves=[c1, c2],
+        fill_fraction_change=abs(c2 - c1),
+        fill_fraction_min_in_window=min_fill,
+        filled=is_filled,
+        min_fill_fraction=cfg["min_fill_fraction"],
+        fill_tolerance=cfg["fill_tolerance"],
+        flow_tolerance=cfg["flow_tolerance"],
+        am_fraction_tolerance=cfg["am_fraction_tolerance"],
+    )
+    stationary = (
+        is_filled
+        and abs(c2 - c1) <= cfg["fill_tolerance"]
+        and flow_change is not None
+        and flow_change <= cfg["flow_tolerance"]
+        and am_change is not None
+        and am_change <= cfg["am_fraction_tolerance"]
+        and n1 + n2 >= cfg["min_particles_out"]
+    )
+    return stationary, metrics
+
+
+def revolutions_after_filled(segments: list[dict], plan: dict) -> float | None:
+    """Screw revolutions simulated since the first segment that ended filled (None: never)."""
+    first = next((s for s in segments if filled(s["fill_fraction"], plan["steady_state"])), None)
+    if first is None:
+        return None
+    return runplan.revolutions(plan, segments[-1]["step_end"] - first["step_end"])
