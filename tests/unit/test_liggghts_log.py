@@ -4,7 +4,7 @@ from cathode_dem.simulate import liggghts_log
 from cathode_dem.simulate.deck import THERMO_COLUMNS
 
 
-def test_parse_thermo_takes_last_run_block():
+def test_segment_thermo_takes_the_last_run_block():
     header = "Step Time Atoms KinEng " + " ".join(c[2:] for c in THERMO_COLUMNS[4:-1]) + " CPU"
     row0 = " ".join(["100"] + ["0"] * (len(THERMO_COLUMNS) - 1))
     row1 = " ".join(["200"] + ["1.5"] * (len(THERMO_COLUMNS) - 1))
@@ -21,7 +21,7 @@ def test_parse_thermo_takes_last_run_block():
             "System init",
         ]
     )
-    rows = liggghts_log.parse_thermo(text)
+    rows = liggghts_log.segment_thermo(text)
     assert [r["step"] for r in rows] == [100, 200]
     assert rows[1]["v_out_am"] == 1.5
 

@@ -58,7 +58,7 @@ from cathode_dem.geometry.meshcheck import Mesh, check_mesh
 from cathode_dem.io import write_json, write_text
 from cathode_dem.properties.contacts import contact_pairs, coordination_numbers, partial_rdfs
 from cathode_dem.section.filament import extract_section
-from cathode_dem.simulate import materials, runplan
+from cathode_dem.simulate import liggghts_log, materials, runplan
 from cathode_dem.simulate.deck import PAIR_STYLE, deck_number, physics_lines
 from cathode_dem.simulate.snapshots import read_dump
 from cathode_dem.vocabulary import ATOM_TYPES
@@ -260,7 +260,6 @@ def run_settings(config: dict, cohesion: str, preset: str) -> dict:
     dt, t_rayleigh, limiting = materials.time_step(sim, config["simulation"]["rayleigh_fraction"])
     f_am, f_bc = formulation.number_fractions(sim.diameter["AM"], sim.diameter["BC"])
     contact = config["contact"]
-    ced = {f"{a}-{b}": v for (a, b), v in sim.cohesion_energy_density.items() if a <= b}
     return {
         "preset": preset,
         "cohesion": cohesion,
@@ -275,7 +274,7 @@ def run_settings(config: dict, cohesion: str, preset: str) -> dict:
             "restitution": contact["restitution"],
             "friction": contact["friction"],
             "rolling_friction": contact["rolling_friction"],
-            "cohesion_energy_density": ced,
+            "cohesion_energy_density": materials.pair_keyed(sim.cohesion_energy_density),
         },
         "e_star": {
             f"{a}-{b}": sim.e_star(a, b)
@@ -287,9 +286,8 @@ def run_settings(config: dict, cohesion: str, preset: str) -> dict:
         "rayleigh_time": t_rayleigh,
         "rayleigh_fraction": config["simulation"]["rayleigh_fraction"],
         "rayleigh_limiting_type": limiting,
-        "soft_particles": min(sim.youngs_modulus.values()) < 5e6
-        or max(sim.youngs_modulus.values()) > 1e9,
-        "neighbor_skin": config["simulation"]["neighbor_skin_bc_diameters"] * sim.diameter["BC"],
+        "soft_particles": runplan.needs_soft_particles(sim),
+        "neighbor_skin": runplan.neighbor_skin(config["simulation"], sim),
     }
 
 
@@ -546,37 +544,6 @@ def write_data(path: Path, snap: dict, box: list[float], densities: dict[str, fl
 # -- running ---------------------------------------------------------------------------
 
 
-def parse_thermo(text: str) -> list[dict[str, float]]:
-    """All thermo rows of a LIGGGHTS log, keyed by the header's column names."""
-    rows, header = [], None
-    for line in text.splitlines():
-        parts = line.split()
-        if parts[:1] == ["Step"]:
-            header = parts
-            continue
-        if header and len(parts) == len(header):
-            try:
-                rows.append(dict(zip(header, map(float, parts), strict=True)))
-            except ValueError:
-                header = None
-        elif header and line.startswith("Loop time"):
-            header = None
-    return rows
-
-
-def _warnings(text: str) -> list[str]:
-    """WARNING messages of a log (LIGGGHTS prints some on the next line)."""
-    lines = text.splitlines()
-    out = []
-    for k, line in enumerate(lines):
-        if "WARNING" in line:
-            msg = line.strip()
-            if msg.rstrip(":") == "WARNING" and k + 1 < len(lines):
-                msg += " " + lines[k + 1].strip()
-            out.append(msg)
-    return list(dict.fromkeys(out))
-
-
 def run_liggghts(
     workdir: Path,
     label: str,
@@ -640,16 +607,15 @@ def run_liggghts(
     wall = time.monotonic() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = after.ru_utime + after.ru_stime - usage.ru_utime - usage.ru_stime
-    log_text = log_path.read_text(errors="replace") if log_path.exists() else ""
+    log_text = liggghts_log.read_log(log_path)
     if code != 0 or not (workdir / expect).exists():
-        screen_text = screen_path.read_text(errors="replace")
-        errors = [ln.strip() for ln in (log_text + screen_text).splitlines() if "ERROR" in ln]
+        errors = liggghts_log.liggghts_errors(log_text, liggghts_log.read_log(screen_path))
         raise RuntimeError(
             f"{label}: LIGGGHTS failed (exit code {code}): "
-            + ("; ".join(dict.fromkeys(errors)) or "no ERROR line, see screen.txt")
+            + ("; ".join(errors) or "no ERROR line, see screen.txt")
             + f"\n  run folder: {workdir}"
         )
-    thermo = parse_thermo(log_text)
+    thermo = liggghts_log.thermo_by_header(log_text)
     particle_steps = sum(
         0.5 * (a["Atoms"] + b["Atoms"]) * (b["Step"] - a["Step"])
         for a, b in zip(thermo[:-1], thermo[1:], strict=True)
@@ -660,7 +626,7 @@ def run_liggghts(
         "cpu_time_s": cpu,
         "thermo": thermo,
         "particle_steps": float(particle_steps),
-        "warnings": _warnings(log_text)[:20],
+        "warnings": liggghts_log.liggghts_warnings(log_text)[:20],
     }
 
 

@@ -1,7 +1,8 @@
-"""What a segment's LIGGGHTS log and screen output say: thermo rows, counters, errors.
+"""What a LIGGGHTS log and screen output say: thermo rows, counters, errors, warnings.
 
-The deck prints its thermo columns (``deck.THERMO_COLUMNS``) every ``thermo_every``
-steps; the first and last row of a segment's run give its counters.
+A case's deck prints its thermo columns (``deck.THERMO_COLUMNS``) every
+``thermo_every`` steps; the first and last row of a segment's run give its
+counters. The invariance check's decks print their own columns (``thermo_by_header``).
 """
 
 from __future__ import annotations
@@ -19,8 +20,8 @@ def read_log(path: Path) -> str:
         return ""
 
 
-def parse_thermo(text: str) -> list[dict[str, float]]:
-    """Thermo rows of the last run in a LIGGGHTS log, keyed by THERMO_COLUMNS."""
+def segment_thermo(text: str) -> list[dict[str, float]]:
+    """Thermo rows of a segment (the last run in its log), keyed by THERMO_COLUMNS."""
     rows: list[dict[str, float]] = []
     in_block = False
     for line in text.splitlines():
@@ -38,6 +39,37 @@ def parse_thermo(text: str) -> list[dict[str, float]]:
             if line.startswith("Loop time"):
                 in_block = False
     return rows
+
+
+def thermo_by_header(text: str) -> list[dict[str, float]]:
+    """Thermo rows of every run in a LIGGGHTS log, keyed by the header's column names."""
+    rows, header = [], None
+    for line in text.splitlines():
+        parts = line.split()
+        if parts[:1] == ["Step"]:
+            header = parts
+            continue
+        if header and len(parts) == len(header):
+            try:
+                rows.append(dict(zip(header, map(float, parts), strict=True)))
+            except ValueError:
+                header = None
+        elif header and line.startswith("Loop time"):
+            header = None
+    return rows
+
+
+def liggghts_warnings(text: str) -> list[str]:
+    """WARNING messages of a log (LIGGGHTS prints some on the next line)."""
+    lines = text.splitlines()
+    out = []
+    for k, line in enumerate(lines):
+        if "WARNING" in line:
+            msg = line.strip()
+            if msg.rstrip(":") == "WARNING" and k + 1 < len(lines):
+                msg += " " + lines[k + 1].strip()
+            out.append(msg)
+    return list(dict.fromkeys(out))
 
 
 def liggghts_errors(*texts: str) -> list[str]:

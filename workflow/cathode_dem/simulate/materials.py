@@ -76,6 +76,11 @@ def pair_map(values: dict[str, float]) -> dict[tuple[str, str], float]:
     return out
 
 
+def pair_keyed(values: dict[tuple[str, str], float]) -> dict[str, float]:
+    """A symmetric {(A, B): value} map back to config's "A-B" keys, each pair once."""
+    return {f"{a}-{b}": v for (a, b), v in values.items() if a <= b}
+
+
 def shear_modulus(youngs_modulus: float, poisson_ratio: float) -> float:
     """G = E / (2 (1 + nu))."""
     return youngs_modulus / (2.0 * (1.0 + poisson_ratio))

@@ -230,7 +230,7 @@ class CaseRun:
         wall = time.monotonic() - start
         log_text = liggghts_log.read_log(self.workdir / log_file)
         screen_text = liggghts_log.read_log(screen_file)
-        rows = liggghts_log.parse_thermo(log_text)
+        rows = liggghts_log.segment_thermo(log_text)
         done = (self.workdir / dump_part).exists() and (self.workdir / restart_part).exists()
         if code != 0 or not done or len(rows) < 2:
             errors = liggghts_log.failure_reasons(log_text, screen_text)

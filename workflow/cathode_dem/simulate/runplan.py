@@ -94,6 +94,16 @@ def revolutions(plan: dict, steps: int) -> float:
     return float(times_revolutions_per_second(simulated_time(plan, steps), plan["rpm"]))
 
 
+def needs_soft_particles(sim: materials.SimulatedMaterials) -> bool:
+    """Does LIGGGHTS need ``soft_particles yes`` (a Young's modulus below 5e6 or above 1e9 Pa)?"""
+    return min(sim.youngs_modulus.values()) < 5e6 or max(sim.youngs_modulus.values()) > 1e9
+
+
+def neighbor_skin(sim_cfg: dict, sim: materials.SimulatedMaterials) -> float:
+    """Neighbour-list skin: ``neighbor_skin_bc_diameters`` BC diameters."""
+    return sim_cfg["neighbor_skin_bc_diameters"] * sim.diameter["BC"]
+
+
 def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     """Resolve one case into its run plan (see module docstring)."""
     study = config["study"]
@@ -167,9 +177,8 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
             }
             for name, s in geometry["screws"].items()
         },
-        "soft_particles": min(sim.youngs_modulus.values()) < 5e6
-        or max(sim.youngs_modulus.values()) > 1e9,
-        "neighbor_skin": sim_cfg["neighbor_skin_bc_diameters"] * sim.diameter["BC"],
+        "soft_particles": needs_soft_particles(sim),
+        "neighbor_skin": neighbor_skin(sim_cfg, sim),
         "gravity": sim.gravity,
         "dt": dt,
         "rayleigh_time": t_rayleigh,
@@ -207,9 +216,7 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
             "restitution": contact["restitution"],
             "friction": contact["friction"],
             "rolling_friction": contact["rolling_friction"],
-            "cohesion_energy_density": {
-                f"{a}-{b}": v for (a, b), v in sim.cohesion_energy_density.items() if a <= b
-            },
+            "cohesion_energy_density": materials.pair_keyed(sim.cohesion_energy_density),
         },
         "seeds": {
             "AM": [_seed(study["seed"], k) for k in (1, 2, 3, 4)],
