@@ -28,9 +28,8 @@ import yaml
 from cathode_dem.config import validate
 from cathode_dem.geometry import build as geometry
 from cathode_dem.io import read_json
-from cathode_dem.simulate import runcontrol
+from cathode_dem.simulate import runcontrol, runplan
 from cathode_dem.simulate.deck import render_deck
-from cathode_dem.simulate.runplan import build_plan
 from common import ROOT, liggghts_version, median, row, timed, write_result
 
 TARGET_OVERHEAD = 0.05
@@ -162,10 +161,10 @@ def make_plans(segments: int, quick: bool, tmp: Path) -> tuple[dict, dict, Path]
         outdir=tmp / "geometry",
     )
     geo = read_json(tmp / "geometry/geometry.json")
-    plan1 = build_plan(config, cases["C"], geo)
+    plan1 = runplan.build_plan(config, cases["C"], geo)
     config2 = copy.deepcopy(config)
     config2["simulation"]["mpi_ranks"] = 2
-    plan2 = build_plan(config2, cases["C"], geo)
+    plan2 = runplan.build_plan(config2, cases["C"], geo)
     return plan1, plan2, tmp / "geometry"
 
 
@@ -247,7 +246,7 @@ def run(quick: bool, repeats: int, segments: int, out: Path) -> None:
         "segments": res["stage"][0]["segments"],
         "segment_steps": plan1["segment_steps"],
         "final_step": steps,
-        "simulated_time_s": steps * plan1["dt"],
+        "simulated_time_s": runplan.simulated_time(plan1, steps),
         "particles_at_end": res["stage"][0]["atoms"],
         "particle_steps": med["plain"]["particle_steps"],
         "repeats": repeats,
