@@ -168,6 +168,8 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "mpi_ranks": int(sim_cfg["mpi_ranks"]),
         "box": geometry["box"],
         "wall_meshes": sorted(geometry["meshes"]),
+        # the axis LIGGGHTS turns each screw about carries its sense; "sense" itself signs
+        # the snapshots' angles about the geometry's own (unsigned) axis
         "screws": {
             name: {
                 "origin": s["origin"],
