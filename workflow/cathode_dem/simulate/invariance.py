@@ -59,8 +59,8 @@ from cathode_dem.geometry.stl import stl_text
 from cathode_dem.io import write_json, write_text
 from cathode_dem.properties.contacts import contact_pairs, coordination_numbers, partial_rdfs
 from cathode_dem.section.filament import extract_section
-from cathode_dem.simulate import materials as mat
-from cathode_dem.simulate.deck import PAIR_STYLE, _num, _pair_matrix, _per_type
+from cathode_dem.simulate import liggghts_log, materials, runplan
+from cathode_dem.simulate.deck import PAIR_STYLE, deck_number, physics_lines
 from cathode_dem.simulate.snapshots import read_dump
 from cathode_dem.vocabulary import ATOM_TYPES
 
@@ -238,7 +238,7 @@ def piston_speed(
     else:
         source = "given"
     return {
-        "value": math.pi * rpm / 60.0 * tip_diameter,
+        "value": runplan.times_revolutions_per_second(math.pi, rpm) * tip_diameter,
         "case": case,
         "rpm": rpm,
         "tip_diameter": tip_diameter,
@@ -248,20 +248,19 @@ def piston_speed(
 
 def run_settings(config: dict, cohesion: str, preset: str) -> dict:
     """A preset's simulated materials (``materials.simulated_materials``), time step, numerics."""
-    formulation = mat.formulation_from_components(
+    formulation = materials.formulation_from_components(
         config["formulation"]["components"], config["formulation"]["am_components"]
     )
-    sim = mat.simulated_materials(
+    sim = materials.simulated_materials(
         config["materials"],
         formulation,
         config["cohesion"][cohesion],
         config["reductions"],
         config["simulation"]["gravity"],
     )
-    dt, t_rayleigh, limiting = mat.time_step(sim, config["simulation"]["rayleigh_fraction"])
+    dt, t_rayleigh, limiting = materials.time_step(sim, config["simulation"]["rayleigh_fraction"])
     f_am, f_bc = formulation.number_fractions(sim.diameter["AM"], sim.diameter["BC"])
     contact = config["contact"]
-    ced = {f"{a}-{b}": v for (a, b), v in sim.cohesion_energy_density.items() if a <= b}
     return {
         "preset": preset,
         "cohesion": cohesion,
@@ -276,7 +275,7 @@ def run_settings(config: dict, cohesion: str, preset: str) -> dict:
             "restitution": contact["restitution"],
             "friction": contact["friction"],
             "rolling_friction": contact["rolling_friction"],
-            "cohesion_energy_density": ced,
+            "cohesion_energy_density": materials.pair_keyed(sim.cohesion_energy_density),
         },
         "e_star": {
             f"{a}-{b}": sim.e_star(a, b)
@@ -288,9 +287,8 @@ def run_settings(config: dict, cohesion: str, preset: str) -> dict:
         "rayleigh_time": t_rayleigh,
         "rayleigh_fraction": config["simulation"]["rayleigh_fraction"],
         "rayleigh_limiting_type": limiting,
-        "soft_particles": min(sim.youngs_modulus.values()) < 5e6
-        or max(sim.youngs_modulus.values()) > 1e9,
-        "neighbor_skin": config["simulation"]["neighbor_skin_bc_diameters"] * sim.diameter["BC"],
+        "soft_particles": runplan.needs_soft_particles(sim),
+        "neighbor_skin": runplan.neighbor_skin(config["simulation"], sim),
     }
 
 
@@ -389,7 +387,7 @@ def _box(die: Die, z_top: float, margin: float = 2e-6) -> list[float]:
 
 def _z(z: float) -> str:
     """A height in LIGGGHTS's coordinates."""
-    return _num(z + Z_OFFSET)
+    return deck_number(z + Z_OFFSET)
 
 
 def _read(path: Path | str) -> dict:
@@ -404,8 +402,7 @@ def _read(path: Path | str) -> dict:
 
 def _head(settings: dict, start: str) -> list[str]:
     """Deck start: box (``create_box`` or ``read_data`` line given), materials, contact model."""
-    m = settings["materials"]
-    lines = [
+    return [
         "atom_style granular",
         "atom_modify map array",
         "boundary f f f",
@@ -414,22 +411,7 @@ def _head(settings: dict, start: str) -> list[str]:
         "units si",
         "processors 1 1 1",
         start,
-    ]
-    if settings["soft_particles"]:
-        lines.append("soft_particles yes")
-    return lines + [
-        f"neighbor {_num(settings['neighbor_skin'])} bin",
-        "neigh_modify delay 0",
-        _per_type("youngsModulus", m["youngs_modulus"]),
-        _per_type("poissonsRatio", m["poisson_ratio"]),
-        _pair_matrix("coefficientRestitution", mat.pair_map(m["restitution"])),
-        _pair_matrix("coefficientFriction", mat.pair_map(m["friction"])),
-        _pair_matrix("coefficientRollingFriction", mat.pair_map(m["rolling_friction"])),
-        _pair_matrix("cohesionEnergyDensity", mat.pair_map(m["cohesion_energy_density"])),
-        f"pair_style gran {PAIR_STYLE}",
-        "pair_coeff * *",
-        f"timestep {_num(settings['dt'])}",
-        f"fix gravity all gravity {_num(settings['gravity'])} vector 0.0 0.0 -1.0",
+        *physics_lines(settings),
     ]
 
 
@@ -451,7 +433,7 @@ def _thermo(every: int, settings: dict) -> list[str]:
     return [
         "fix integrate all nve/sphere",
         f"fix ts all check/timestep/gran {every} "
-        f"{_num(settings['rayleigh_fraction'] * 1.0001)} 1.0",
+        f"{deck_number(settings['rayleigh_fraction'] * 1.0001)} 1.0",
         "group am type 1",
         "group bc type 2",
         "variable n_am equal count(am)",
@@ -470,31 +452,31 @@ def render_insertion_deck(settings: dict, protocol: Protocol, layout: dict) -> s
     f_am, f_bc = settings["number_fractions"]["AM"], settings["number_fractions"]["BC"]
     lines = _head(
         settings,
-        f"region domain block {' '.join(_num(v) for v in layout['box'])} units box\n"
+        f"region domain block {' '.join(deck_number(v) for v in layout['box'])} units box\n"
         "create_box 3 domain",
     )
     lines += _walls(layout["meshes"])
     for ptype, key in (("AM", "am"), ("BC", "bc")):
         lines.append(
             f"fix template_{key} all particletemplate/sphere {SEEDS[key]} atom_type "
-            f"{ATOM_TYPES[ptype]} density constant {_num(m['density'][ptype])} "
-            f"radius constant {_num(m['diameter'][ptype] / 2)} volume_limit 1e-24"
+            f"{ATOM_TYPES[ptype]} density constant {deck_number(m['density'][ptype])} "
+            f"radius constant {deck_number(m['diameter'][ptype] / 2)} volume_limit 1e-24"
         )
     lines += [
         # number fractions: the formulation's volume fractions (MODEL.md)
         f"fix dist all particledistribution/discrete/numberbased {SEEDS['dist']} 2 "
-        f"template_am {_num(f_am)} template_bc {_num(f_bc)}",
-        f"region plug_barrel cylinder z 0.0 0.0 {_num(die.r_barrel - inset)} "
+        f"template_am {deck_number(f_am)} template_bc {deck_number(f_bc)}",
+        f"region plug_barrel cylinder z 0.0 0.0 {deck_number(die.r_barrel - inset)} "
         f"{_z(die.cone_height)} {_z(layout['z_plug_top'])} units box volume_limit 1e-24",
-        f"region plug_cone cone z 0.0 0.0 {_num(die.r_outlet - inset)} "
-        f"{_num(die.r_barrel - inset)} {_z(inset)} {_z(die.cone_height)} units box "
+        f"region plug_cone cone z 0.0 0.0 {deck_number(die.r_outlet - inset)} "
+        f"{deck_number(die.r_barrel - inset)} {_z(inset)} {_z(die.cone_height)} units box "
         "volume_limit 1e-24",
     ]
     for region in ("barrel", "cone"):
         lines.append(
             f"fix plug_{region} all insert/pack seed {SEEDS[region]} distributiontemplate dist "
             "insert_every once overlapcheck yes all_in yes "
-            f"volumefraction_region {_num(protocol.insert_volume_fraction)} "
+            f"volumefraction_region {deck_number(protocol.insert_volume_fraction)} "
             f"region plug_{region} ntry_mc 10000"
         )
     lines += _thermo(1, settings)
@@ -520,7 +502,7 @@ def render_motion_deck(
         lines.append(f"# {name}")
         if velocity:
             lines.append(
-                f"fix move_{name} all move/mesh mesh piston linear 0.0 0.0 {_num(velocity)}"
+                f"fix move_{name} all move/mesh mesh piston linear 0.0 0.0 {deck_number(velocity)}"
             )
         if frames and frames[0] == name:
             lines.append(f"dump frames all custom {frames[1]} dumps/frame_*.dump {DUMP_COLUMNS}")
@@ -544,9 +526,9 @@ def write_data(path: Path, snap: dict, box: list[float], densities: dict[str, fl
         f"{len(snap['id'])} atoms",
         "3 atom types",
         "",
-        f"{_num(box[0])} {_num(box[1])} xlo xhi",
-        f"{_num(box[2])} {_num(box[3])} ylo yhi",
-        f"{_num(box[4])} {_num(box[5])} zlo zhi",
+        f"{deck_number(box[0])} {deck_number(box[1])} xlo xhi",
+        f"{deck_number(box[2])} {deck_number(box[3])} ylo yhi",
+        f"{deck_number(box[4])} {deck_number(box[5])} zlo zhi",
         "",
         "Atoms",
         "",
@@ -554,44 +536,13 @@ def write_data(path: Path, snap: dict, box: list[float], densities: dict[str, fl
     for k, (i, t) in enumerate(zip(snap["id"], snap["type"], strict=True)):
         x = snap["x"][k]
         lines.append(
-            f"{int(i)} {int(t)} {_num(2.0 * snap['radius'][k])} {_num(density[int(t)])} "
-            f"{_num(x[0])} {_num(x[1])} {_z(x[2])}"
+            f"{int(i)} {int(t)} {deck_number(2.0 * snap['radius'][k])} "
+            f"{deck_number(density[int(t)])} {deck_number(x[0])} {deck_number(x[1])} {_z(x[2])}"
         )
     write_text(path, "\n".join(lines) + "\n")
 
 
 # -- running ---------------------------------------------------------------------------
-
-
-def parse_thermo(text: str) -> list[dict[str, float]]:
-    """All thermo rows of a LIGGGHTS log, keyed by the header's column names."""
-    rows, header = [], None
-    for line in text.splitlines():
-        parts = line.split()
-        if parts[:1] == ["Step"]:
-            header = parts
-            continue
-        if header and len(parts) == len(header):
-            try:
-                rows.append(dict(zip(header, map(float, parts), strict=True)))
-            except ValueError:
-                header = None
-        elif header and line.startswith("Loop time"):
-            header = None
-    return rows
-
-
-def _warnings(text: str) -> list[str]:
-    """WARNING messages of a log (LIGGGHTS prints some on the next line)."""
-    lines = text.splitlines()
-    out = []
-    for k, line in enumerate(lines):
-        if "WARNING" in line:
-            msg = line.strip()
-            if msg.rstrip(":") == "WARNING" and k + 1 < len(lines):
-                msg += " " + lines[k + 1].strip()
-            out.append(msg)
-    return list(dict.fromkeys(out))
 
 
 def run_liggghts(
@@ -657,16 +608,15 @@ def run_liggghts(
     wall = time.monotonic() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = after.ru_utime + after.ru_stime - usage.ru_utime - usage.ru_stime
-    log_text = log_path.read_text(errors="replace") if log_path.exists() else ""
+    log_text = liggghts_log.read_log(log_path)
     if code != 0 or not (workdir / expect).exists():
-        screen_text = screen_path.read_text(errors="replace")
-        errors = [ln.strip() for ln in (log_text + screen_text).splitlines() if "ERROR" in ln]
+        errors = liggghts_log.liggghts_errors(log_text, liggghts_log.read_log(screen_path))
         raise RuntimeError(
             f"{label}: LIGGGHTS failed (exit code {code}): "
-            + ("; ".join(dict.fromkeys(errors)) or "no ERROR line, see screen.txt")
+            + ("; ".join(errors) or "no ERROR line, see screen.txt")
             + f"\n  run folder: {workdir}"
         )
-    thermo = parse_thermo(log_text)
+    thermo = liggghts_log.thermo_by_header(log_text)
     particle_steps = sum(
         0.5 * (a["Atoms"] + b["Atoms"]) * (b["Step"] - a["Step"])
         for a, b in zip(thermo[:-1], thermo[1:], strict=True)
@@ -677,7 +627,7 @@ def run_liggghts(
         "cpu_time_s": cpu,
         "thermo": thermo,
         "particle_steps": float(particle_steps),
-        "warnings": _warnings(log_text)[:20],
+        "warnings": liggghts_log.liggghts_warnings(log_text)[:20],
     }
 
 

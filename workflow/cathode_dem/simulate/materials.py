@@ -4,7 +4,7 @@ The study's two particle types are AM (LiFePO4 agglomerates) and BC (molten
 polypropylene with carbon nanofibres); the wall is stainless steel. Physical
 values come from config; the reductions a preset applies (stiffness divisor,
 density factor) are applied here only, so every other module sees the
-simulated values and ``runplan.reduction_report`` states what they change.
+simulated values and ``groups.reduction_report`` states what they change.
 """
 
 from __future__ import annotations
@@ -61,13 +61,10 @@ def formulation_from_components(components: dict, am_components: list[str]) -> F
     )
 
 
-def mass_fractions_from_volume(
-    am_volume_fraction: float, am_density: float, bc_density: float
-) -> tuple[float, float]:
-    """Mass fractions (AM, BC) for a given AM volume fraction: what mass-based insertion needs."""
-    m_am = am_volume_fraction * am_density
-    m_bc = (1.0 - am_volume_fraction) * bc_density
-    return m_am / (m_am + m_bc), m_bc / (m_am + m_bc)
+def am_volume_fraction_of(masses: dict, densities: dict) -> float | None:
+    """AM volume fraction of AM and BC masses (by type); None when both are zero."""
+    v_am, v_bc = masses["AM"] / densities["AM"], masses["BC"] / densities["BC"]
+    return v_am / (v_am + v_bc) if v_am + v_bc > 0 else None
 
 
 def pair_map(values: dict[str, float]) -> dict[tuple[str, str], float]:
@@ -77,6 +74,11 @@ def pair_map(values: dict[str, float]) -> dict[tuple[str, str], float]:
         a, b = key.split("-")
         out[(a, b)] = out[(b, a)] = float(value)
     return out
+
+
+def pair_keyed(values: dict[tuple[str, str], float]) -> dict[str, float]:
+    """A symmetric {(A, B): value} map back to config's "A-B" keys, each pair once."""
+    return {f"{a}-{b}": v for (a, b), v in values.items() if a <= b}
 
 
 def shear_modulus(youngs_modulus: float, poisson_ratio: float) -> float:
@@ -202,11 +204,6 @@ def cohesion_overlap(ced: float, e_star: float) -> float:
     delta / R* = (3 pi CED / (2 E*))^2, independent of size.
     """
     return (1.5 * math.pi * ced / e_star) ** 2
-
-
-def cohesive_force(ced: float, e_star: float, r_star: float) -> float:
-    """SJKR cohesive force at the resting overlap: CED 2 pi R*^2 (delta / R*)."""
-    return ced * 2.0 * math.pi * r_star**2 * cohesion_overlap(ced, e_star)
 
 
 def pull_off_force(ced: float, e_star: float, r_star: float) -> float:

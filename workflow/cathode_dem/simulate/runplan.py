@@ -10,8 +10,7 @@ from __future__ import annotations
 
 import math
 
-from cathode_dem.simulate import groups
-from cathode_dem.simulate import materials as mat
+from cathode_dem.simulate import groups, materials
 from cathode_dem.vocabulary import FEEDING_INLETS, PARTICLE_TYPES
 
 #: Config sections the plan reads; a change elsewhere never reruns a simulation.
@@ -66,19 +65,58 @@ def feed_schedule(strategy: str, segment: int, cycle_segments: int, am_volume_fr
     return (0, 1) if segment % cycle_segments < n_bc else (1, 0)
 
 
+def segment_feed(plan: dict, segment: int) -> tuple[int, int]:
+    """Which powders ``segment`` of the plan's case feeds: (feed_am, feed_bc) as 0/1."""
+    return feed_schedule(
+        plan["feeding"],
+        segment,
+        plan["sequential_cycle_segments"],
+        plan["formulation"]["am_volume_fraction"],
+    )
+
+
+def times_revolutions_per_second(value: float, rpm: float) -> float:
+    """``value`` times the screws' revolutions per second at ``rpm`` (the one rpm / 60).
+
+    A quantity per revolution (volume conveyed, angle turned) becomes one per
+    second; a time in seconds becomes screw revolutions.
+    """
+    return value * rpm / 60.0
+
+
+def simulated_time(plan: dict, steps: int) -> float:
+    """Simulated seconds in ``steps`` time steps of the plan."""
+    return steps * plan["dt"]
+
+
+def revolutions(plan: dict, steps: int) -> float:
+    """Screw revolutions in ``steps`` time steps of the plan."""
+    return float(times_revolutions_per_second(simulated_time(plan, steps), plan["rpm"]))
+
+
+def needs_soft_particles(sim: materials.SimulatedMaterials) -> bool:
+    """Does LIGGGHTS need ``soft_particles yes`` (a Young's modulus below 5e6 or above 1e9 Pa)?"""
+    return min(sim.youngs_modulus.values()) < 5e6 or max(sim.youngs_modulus.values()) > 1e9
+
+
+def neighbor_skin(sim_cfg: dict, sim: materials.SimulatedMaterials) -> float:
+    """Neighbour-list skin: ``neighbor_skin_bc_diameters`` BC diameters."""
+    return sim_cfg["neighbor_skin_bc_diameters"] * sim.diameter["BC"]
+
+
 def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     """Resolve one case into its run plan (see module docstring)."""
     study = config["study"]
     sim_cfg = config["simulation"]
     feed_cfg = config["feed"]
-    formulation = mat.formulation_from_components(
+    formulation = materials.formulation_from_components(
         config["formulation"]["components"], config["formulation"]["am_components"]
     )
     cohesion = config["cohesion"][case["cohesion"]]
-    sim = mat.simulated_materials(
+    sim = materials.simulated_materials(
         config["materials"], formulation, cohesion, config["reductions"], sim_cfg["gravity"]
     )
-    dt, t_rayleigh, limiting = mat.time_step(sim, sim_cfg["rayleigh_fraction"])
+    dt, t_rayleigh, limiting = materials.time_step(sim, sim_cfg["rayleigh_fraction"])
     rpm = float(case["rpm"])
     period = 60.0 / rpm
     # Segments and the limit are counted in screw revolutions, so a slower case gets
@@ -130,6 +168,8 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "mpi_ranks": int(sim_cfg["mpi_ranks"]),
         "box": geometry["box"],
         "wall_meshes": sorted(geometry["meshes"]),
+        # the axis LIGGGHTS turns each screw about carries its sense; "sense" itself signs
+        # the snapshots' angles about the geometry's own (unsigned) axis
         "screws": {
             name: {
                 "origin": s["origin"],
@@ -139,9 +179,8 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
             }
             for name, s in geometry["screws"].items()
         },
-        "soft_particles": min(sim.youngs_modulus.values()) < 5e6
-        or max(sim.youngs_modulus.values()) > 1e9,
-        "neighbor_skin": sim_cfg["neighbor_skin_bc_diameters"] * sim.diameter["BC"],
+        "soft_particles": needs_soft_particles(sim),
+        "neighbor_skin": neighbor_skin(sim_cfg, sim),
         "gravity": sim.gravity,
         "dt": dt,
         "rayleigh_time": t_rayleigh,
@@ -179,9 +218,7 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
             "restitution": contact["restitution"],
             "friction": contact["friction"],
             "rolling_friction": contact["rolling_friction"],
-            "cohesion_energy_density": {
-                f"{a}-{b}": v for (a, b), v in sim.cohesion_energy_density.items() if a <= b
-            },
+            "cohesion_energy_density": materials.pair_keyed(sim.cohesion_energy_density),
         },
         "seeds": {
             "AM": [_seed(study["seed"], k) for k in (1, 2, 3, 4)],
@@ -192,7 +229,11 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "lost_fraction_limit": sim_cfg["lost_fraction_limit"],
         "snapshot_every_segments": sim_cfg["snapshot_every_segments"],
         "reductions": groups.reduction_report(
-            config, sim, geometry, rpm, max(f["velocity"] for f in feed.values())
+            config,
+            sim,
+            geometry,
+            times_revolutions_per_second(2.0 * math.pi, rpm),
+            max(f["velocity"] for f in feed.values()),
         ),
     }
     return plan
@@ -262,7 +303,7 @@ def conveying_capacity(scaled: dict, rpm: float) -> float:
         * (scaled["screw_tip_diameter_cut"] ** 2 - scaled["screw_root_diameter_cut"] ** 2)
     )
     open_share = 1.0 - scaled["flight_width_feed"] / scaled["pitch_feed"]
-    return 2.0 * area * open_share * scaled["pitch_cut"] * rpm / 60.0
+    return times_revolutions_per_second(2.0 * area * open_share * scaled["pitch_cut"], rpm)
 
 
 def inlet_block(block: list[float], feed_cfg: dict, am_diameter: float) -> list[float]:
