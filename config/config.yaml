@@ -193,7 +193,7 @@ section:
   end_margin_diameters: 1.0  # AM diameters cut at each end of the filament section
 
 structure:
-  # Partial RDFs from 0.05 to 3 AM diameters (mixing.final_rdfs) in this many bins:
+  # Partial RDFs from 0.05 to 3 AM diameters (properties.structure.final_rdfs) in this many bins:
   # 0.049 AM diameters (0.1 BC diameter) each: the BC-BC contact peak at one BC
   # diameter spans several bins.
   rdf_bins: 60

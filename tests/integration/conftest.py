@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -12,6 +13,9 @@ import pytest
 from tests.conftest import ROOT
 
 SNAKEMAKE = ROOT / ".venv" / "bin" / "snakemake"
+SMOKE = ("--configfile", "config/smoke.yaml")
+#: The one case the interruption tests run (its simulation, nothing downstream).
+TARGET = "results/smoke/sim/C/run.json"
 
 
 def copy_workflow(dest: Path) -> Path:
@@ -61,3 +65,39 @@ def smoke_study(tmp_path_factory) -> Path:
     workdir = copy_workflow(tmp_path_factory.mktemp("smoke"))
     snakemake(workdir, "--cores", "2", "--configfile", "config/smoke.yaml")
     return workdir
+
+
+def start_snakemake(repo: Path, cores: str = "1") -> subprocess.Popen:
+    """Snakemake making ``TARGET`` of the smoke study in ``repo``, in a session of its own."""
+    return subprocess.Popen(
+        [str(SNAKEMAKE), "--cores", cores, *SMOKE, "--", TARGET],
+        cwd=repo,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
+
+
+def liggghts_pids(workdir: Path) -> list[int]:
+    """LIGGGHTS processes whose working directory is ``workdir``."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            if (entry / "comm").read_text().strip() == "liggghts" and Path(
+                os.readlink(entry / "cwd")
+            ) == workdir.resolve():
+                pids.append(int(entry.name))
+        except OSError:
+            continue
+    return pids
+
+
+def finished_segments(progress: Path) -> list[dict]:
+    """The finished segments a run's ``progress.json`` lists (none if not there yet)."""
+    try:
+        return json.loads(progress.read_text())["segments"]
+    except (FileNotFoundError, json.JSONDecodeError):
+        return []

@@ -23,11 +23,10 @@ from PIL import Image
 
 from tests import figure_checks as fc
 from tests.conftest import load_config
-from tests.integration.conftest import snakemake
+from tests.integration.conftest import SMOKE, snakemake
 
 pytestmark = pytest.mark.integration
 
-SMOKE = ("--configfile", "config/smoke.yaml")
 RESULTS = Path("results/smoke")
 #: Per-case inputs of each figure rule that compares cases, in the order the rule lists them.
 FIGURE_INPUTS = {

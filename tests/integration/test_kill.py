@@ -26,9 +26,15 @@ from cathode_dem.simulate.restarts import recorded_restart_defect
 from cathode_dem.simulate.runcontrol import SET_ASIDE
 
 from tests.conftest import ROOT
-from tests.integration.conftest import copy_workflow, snakemake
-from tests.integration.test_reliability import SMOKE, _start
-from tests.integration.test_resume import TARGET, _liggghts_pids, _segments
+from tests.integration.conftest import (
+    SMOKE,
+    TARGET,
+    copy_workflow,
+    finished_segments,
+    liggghts_pids,
+    snakemake,
+    start_snakemake,
+)
 
 pytestmark = [pytest.mark.integration, pytest.mark.liggghts]
 WORK = "results/smoke/sim/C/work"
@@ -104,14 +110,14 @@ def _mid_segment(repo: Path, proc, done: int = 2) -> int:
     work = repo / WORK
     deadline = time.monotonic() + 600
     while time.monotonic() < deadline and proc.poll() is None:
-        recorded = len(_segments(work / "progress.json"))
-        pids = _liggghts_pids(work)
+        recorded = len(finished_segments(work / "progress.json"))
+        pids = liggghts_pids(work)
         if recorded >= done and pids:
             try:
                 age = time.time() - psutil.Process(pids[0]).create_time()
             except psutil.Error:
                 continue
-            if age >= 0.3 and len(_segments(work / "progress.json")) == recorded:
+            if age >= 0.3 and len(finished_segments(work / "progress.json")) == recorded:
                 return recorded
         time.sleep(0.05)
     raise AssertionError(f"never {done} segments and a running LIGGGHTS: {proc.communicate()[0]}")
@@ -124,9 +130,9 @@ After = Callable[[Path], None] | None
 
 
 def _kill_liggghts(repo: Path) -> After:
-    proc = _start(repo)
+    proc = start_snakemake(repo)
     _mid_segment(repo, proc)
-    for pid in _liggghts_pids(repo / WORK):
+    for pid in liggghts_pids(repo / WORK):
         os.kill(pid, signal.SIGKILL)
     output = proc.communicate(timeout=300)[0]
     assert proc.returncode == 1, output[-3000:]
@@ -137,7 +143,7 @@ def _kill_liggghts(repo: Path) -> After:
 
 def _stop_group(signum: int) -> Callable[[Path], After]:
     def stop(repo: Path) -> After:
-        proc = _start(repo)  # in a session of its own: its process group is the terminal's
+        proc = start_snakemake(repo)  # in a session of its own: its process group is the terminal's
         _mid_segment(repo, proc)
         os.killpg(proc.pid, signum)
         stopped = time.monotonic()
@@ -152,7 +158,7 @@ def _stop_group(signum: int) -> Callable[[Path], After]:
 
 
 def _sigterm_to_snakemake_alone(repo: Path) -> After:
-    proc = _start(repo)
+    proc = start_snakemake(repo)
     _mid_segment(repo, proc)
     os.kill(proc.pid, signal.SIGTERM)
     output = proc.communicate(timeout=600)[0]
@@ -161,7 +167,7 @@ def _sigterm_to_snakemake_alone(repo: Path) -> After:
     assert "Will exit after finishing currently running jobs" in output
     # ... and yet the simulation that was running ran to its end and is complete
     done = read_json(repo / TARGET)
-    assert done["segments"] == len(_segments(repo / WORK / "progress.json"))
+    assert done["segments"] == len(finished_segments(repo / WORK / "progress.json"))
     finished = (repo / TARGET).stat().st_mtime_ns
 
     def not_run_again(repo: Path) -> None:
@@ -172,7 +178,7 @@ def _sigterm_to_snakemake_alone(repo: Path) -> After:
 
 def _sigkill_to_snakemake(repo: Path) -> After:
     work = repo / WORK
-    proc = _start(repo)
+    proc = start_snakemake(repo)
     _mid_segment(repo, proc)
     os.kill(proc.pid, signal.SIGKILL)
     killed = time.monotonic()
@@ -198,20 +204,20 @@ def _sigkill_to_snakemake(repo: Path) -> After:
 
 
 def _sigkill_to_everything(repo: Path) -> After:
-    proc = _start(repo)
+    proc = start_snakemake(repo)
     _mid_segment(repo, proc)
     for pid, _ in _run_processes(repo):
         os.kill(pid, signal.SIGKILL)
     proc.communicate(timeout=60)
     _assert_none_left(repo, time.monotonic())
-    segments = _segments(repo / WORK / "progress.json")
+    segments = finished_segments(repo / WORK / "progress.json")
     assert recorded_restart_defect(repo / WORK, segments[-1]) is None
     return None
 
 
 def _damaged_restart(repo: Path) -> After:
     _kill_liggghts(repo)
-    segments = _segments(repo / WORK / "progress.json")
+    segments = finished_segments(repo / WORK / "progress.json")
     last = repo / WORK / segments[-1]["restart"]
     last.write_bytes(last.read_bytes()[: last.stat().st_size // 2])
 
@@ -290,5 +296,5 @@ def test_recovery_table_row(row, prepared, uninterrupted, tmp_path):
     if after is not None:
         after(repo)
     assert _counts(read_json(repo / TARGET)) == _counts(uninterrupted)
-    indices = [s["index"] for s in _segments(repo / WORK / "progress.json")]
+    indices = [s["index"] for s in finished_segments(repo / WORK / "progress.json")]
     assert indices == list(range(uninterrupted["segments"]))

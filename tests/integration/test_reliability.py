@@ -14,29 +14,24 @@ from cathode_dem.io import read_json
 from cathode_dem.simulate import deck, snapshots
 from cathode_dem.simulate.runcontrol import CaseRun
 
-from tests.integration.conftest import SNAKEMAKE, copy_workflow, snakemake
-from tests.integration.test_resume import TARGET, _liggghts_pids, _segments
+from tests.integration.conftest import (
+    SMOKE,
+    TARGET,
+    copy_workflow,
+    finished_segments,
+    liggghts_pids,
+    snakemake,
+    start_snakemake,
+)
 
 pytestmark = [pytest.mark.integration, pytest.mark.liggghts]
-SMOKE = ("--configfile", "config/smoke.yaml")
-
-
-def _start(repo: Path, cores: str = "1") -> subprocess.Popen:
-    return subprocess.Popen(
-        [str(SNAKEMAKE), "--cores", cores, *SMOKE, "--", TARGET],
-        cwd=repo,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,
-    )
 
 
 def _wait_for_segments(repo: Path, proc: subprocess.Popen, n: int) -> list[dict]:
     progress = repo / "results/smoke/sim/C/work/progress.json"
     deadline = time.monotonic() + 600
     while time.monotonic() < deadline and proc.poll() is None:
-        done = _segments(progress)
+        done = finished_segments(progress)
         if len(done) >= n:
             return done
         time.sleep(0.2)
@@ -44,7 +39,7 @@ def _wait_for_segments(repo: Path, proc: subprocess.Popen, n: int) -> list[dict]
 
 
 def _resumed_and_complete(repo: Path, before: list[dict]) -> None:
-    after = _segments(repo / "results/smoke/sim/C/work/progress.json")
+    after = finished_segments(repo / "results/smoke/sim/C/work/progress.json")
     assert after[: len(before)] == before  # completed segments were not recomputed
     run = read_json(repo / TARGET)
     assert run["segments"] == len(after)
@@ -55,16 +50,16 @@ def _resumed_and_complete(repo: Path, before: list[dict]) -> None:
 def test_sigterm_to_snakemake_then_rerun_incomplete(tmp_path):
     """SIGTERM to snakemake and its jobs, as a scheduler or Ctrl-C delivers it."""
     repo = copy_workflow(tmp_path)
-    proc = _start(repo)
+    proc = start_snakemake(repo)
     _wait_for_segments(repo, proc, 2)
     os.killpg(proc.pid, signal.SIGTERM)
     proc.communicate(timeout=120)
     work = repo / "results/smoke/sim/C/work"
     deadline = time.monotonic() + 30
-    while _liggghts_pids(work) and time.monotonic() < deadline:
+    while liggghts_pids(work) and time.monotonic() < deadline:
         time.sleep(0.5)
-    assert not _liggghts_pids(work), "LIGGGHTS kept running after snakemake stopped"
-    before = _segments(work / "progress.json")
+    assert not liggghts_pids(work), "LIGGGHTS kept running after snakemake stopped"
+    before = finished_segments(work / "progress.json")
     assert not (repo / TARGET).exists()
     snakemake(repo, "--cores", "1", *SMOKE, "--rerun-incomplete", "--", TARGET)
     _resumed_and_complete(repo, before)
@@ -72,16 +67,16 @@ def test_sigterm_to_snakemake_then_rerun_incomplete(tmp_path):
 
 def test_sigkill_to_snakemake_then_unlock_and_rerun(tmp_path):
     repo = copy_workflow(tmp_path)
-    proc = _start(repo)
+    proc = start_snakemake(repo)
     _wait_for_segments(repo, proc, 2)
     os.kill(proc.pid, signal.SIGKILL)  # snakemake only: its job becomes an orphan
     proc.communicate(timeout=60)
     work = repo / "results/smoke/sim/C/work"
     deadline = time.monotonic() + 30
-    while _liggghts_pids(work) and time.monotonic() < deadline:
+    while liggghts_pids(work) and time.monotonic() < deadline:
         time.sleep(0.5)
-    assert not _liggghts_pids(work), "the orphaned run did not stop its LIGGGHTS"
-    before = _segments(work / "progress.json")
+    assert not liggghts_pids(work), "the orphaned run did not stop its LIGGGHTS"
+    before = finished_segments(work / "progress.json")
     snakemake(repo, "--unlock", *SMOKE)
     snakemake(repo, "--cores", "1", *SMOKE, "--rerun-incomplete", "--", TARGET)
     _resumed_and_complete(repo, before)

@@ -5,37 +5,19 @@ import os
 import signal
 import subprocess
 import time
-from pathlib import Path
 
 import pytest
 
-from tests.integration.conftest import SNAKEMAKE, copy_workflow, snakemake
+from tests.integration.conftest import (
+    SNAKEMAKE,
+    TARGET,
+    copy_workflow,
+    finished_segments,
+    liggghts_pids,
+    snakemake,
+)
 
 pytestmark = [pytest.mark.integration, pytest.mark.liggghts]
-TARGET = "results/smoke/sim/C/run.json"
-
-
-def _liggghts_pids(workdir: Path) -> list[int]:
-    """LIGGGHTS processes whose working directory is ``workdir``."""
-    pids = []
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            if (entry / "comm").read_text().strip() == "liggghts" and Path(
-                os.readlink(entry / "cwd")
-            ) == workdir.resolve():
-                pids.append(int(entry.name))
-        except OSError:
-            continue
-    return pids
-
-
-def _segments(progress: Path) -> list[dict]:
-    try:
-        return json.loads(progress.read_text())["segments"]
-    except (FileNotFoundError, json.JSONDecodeError):
-        return []
 
 
 def test_sigkill_to_liggghts_resumes_from_last_segment(tmp_path):
@@ -52,8 +34,8 @@ def test_sigkill_to_liggghts_resumes_from_last_segment(tmp_path):
     deadline = time.monotonic() + 600
     killed = None
     while time.monotonic() < deadline and proc.poll() is None:
-        done = _segments(progress)
-        pids = _liggghts_pids(work)
+        done = finished_segments(progress)
+        pids = liggghts_pids(work)
         if len(done) >= 2 and pids:
             killed = len(done)
             for pid in pids:
@@ -65,11 +47,11 @@ def test_sigkill_to_liggghts_resumes_from_last_segment(tmp_path):
     assert proc.returncode != 0, "snakemake should report the killed simulation"
     assert "LIGGGHTS failed in segment" in output
     assert not (repo / TARGET).exists()
-    before = _segments(progress)
+    before = finished_segments(progress)
     assert len(before) >= killed
 
     rerun = snakemake(repo, "--cores", "1", "--configfile", "config/smoke.yaml", "--", TARGET)
-    after = _segments(progress)
+    after = finished_segments(progress)
     log = (repo / "results/smoke/logs/simulate/C.log").read_text()
     assert f"resuming after segment {len(before) - 1}" in log, rerun.stdout[-2000:]
     # completed segments were kept, not recomputed (their records are unchanged)

@@ -9,11 +9,9 @@ from __future__ import annotations
 
 import pytest
 
-from tests.integration.conftest import copy_workflow, snakemake
+from tests.integration.conftest import SMOKE, copy_workflow, snakemake
 
 pytestmark = pytest.mark.integration
-
-SMOKE = ("--configfile", "config/smoke.yaml")
 
 
 def test_copy_checks_its_own_case_table(tmp_path):

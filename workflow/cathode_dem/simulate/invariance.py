@@ -77,7 +77,7 @@ CONTACT_TOLERANCE = 0.02
 FALLBACK_TIP_DIAMETER = 177e-6
 #: LIGGGHTS seeds (primes > 10000).
 SEEDS = {"am": 15485863, "bc": 15485867, "dist": 32452843, "barrel": 49979687, "cone": 67867967}
-WALL_TYPE = ATOM_TYPES["wall"]
+AM_TYPE, BC_TYPE, WALL_TYPE = ATOM_TYPES["AM"], ATOM_TYPES["BC"], ATOM_TYPES["wall"]
 #: LIGGGHTS rejects a mesh whose coordinates span less than 1e-4 (all components
 #: together): the die exit sits at this height in LIGGGHTS's coordinates, and every
 #: height handed to or read from LIGGGHTS is shifted by it.
@@ -212,7 +212,7 @@ def tip_diameter_from_config(root: Path, config: dict) -> tuple[float, str]:
 
     The lab screws scaled to the configured outlet, the tip diameter interpolated
     linearly at ``keep_length_fraction`` of the screw length from the tip end, as
-    ``geometry.build_geometry`` computes it. Falls back to ``FALLBACK_TIP_DIAMETER``.
+    ``geometry.build.build_geometry`` computes it. Falls back to ``FALLBACK_TIP_DIAMETER``.
     """
     geo = config.get("geometry", {})
     try:
@@ -720,7 +720,7 @@ def prepare_plug(
         "dump": str(compact / "dumps" / "final.dump"),
         "z_piston": z_end,
         "insertion_height": h_ins,
-        "inserted": {"AM": int((t == 1).sum()), "BC": int((t == 2).sum())},
+        "inserted": {"AM": int((t == AM_TYPE).sum()), "BC": int((t == BC_TYPE).sum())},
         "insert_volume_fraction_achieved": solid
         / (die.cone_volume + die.barrel_area * (z_plug_top - die.cone_height)),
         "packing_fraction_target": protocol.packing_fraction,
@@ -832,7 +832,7 @@ def wall_overlaps(x: np.ndarray, radius: np.ndarray, die: Die, z_piston: float) 
 
 
 def am_am_rdf(section: dict, d_am: float, n_ref: int, seed: int) -> dict:
-    """Partial RDFs of the section (``structure.partial_rdfs``, edge-corrected with points
+    """Partial RDFs of the section (``contacts.partial_rdfs``, edge-corrected with points
     uniform in the section cylinder); the AM-AM first-peak height, its bin and error.
 
     Bins of 0.1 AM diameter, the first ``[0.92, 1.02] d``: touching pairs (overlaps up
@@ -848,9 +848,9 @@ def am_am_rdf(section: dict, d_am: float, n_ref: int, seed: int) -> dict:
         keep = np.hypot(u, w) <= r_cyl
         ref = np.vstack([ref, np.stack([u[keep], w[keep], -(lo + (hi - lo) * t[keep, 2])], axis=1)])
     types = np.asarray(section["types"])
-    n_am = int((types == 1).sum())
+    n_am = int((types == AM_TYPE).sum())
     empty = {"peak": None, "peak_stderr": None, "peak_r": None, "n_am": n_am}
-    if n_am < 2 or (types == 2).sum() < 2:
+    if n_am < 2 or (types == BC_TYPE).sum() < 2:
         return empty
     edges = d_am * np.arange(0.02, 3.0 + 1e-9, 0.1)
     rdf = partial_rdfs(section["x"], types, edges, ref[:n_ref])
@@ -916,7 +916,7 @@ def analyse(snap: dict, settings: dict, protocol: Protocol, z_piston: float) -> 
     xi, ri, ti = x[in_die], radius[in_die], types[in_die]
     i, j = contact_pairs(xi, ri, CONTACT_TOLERANCE)
     degree = np.bincount(i, minlength=len(xi)) + np.bincount(j, minlength=len(xi))
-    bc, zi = ti == 2, xi[:, 2]
+    bc, zi = ti == BC_TYPE, xi[:, 2]
     lonely = {}
     for name, sel in (
         ("all", bc),
@@ -970,16 +970,16 @@ def analyse(snap: dict, settings: dict, protocol: Protocol, z_piston: float) -> 
         "overlap": overlaps(xi, ri, ti),
         "wall_overlap": wall_overlaps(xi, ri, die, z_piston),
         "counts": {
-            "in_die": {"AM": int((ti == 1).sum()), "BC": int(bc.sum())},
+            "in_die": {"AM": int((ti == AM_TYPE).sum()), "BC": int(bc.sum())},
             "in_filament": {
-                "AM": int((in_fil & (types == 1)).sum()),
-                "BC": int((in_fil & (types == 2)).sum()),
+                "AM": int((in_fil & (types == AM_TYPE)).sum()),
+                "BC": int((in_fil & (types == BC_TYPE)).sum()),
             },
             "in_section": {
-                "AM": int((section["types"] == 1).sum()),
-                "BC": int((section["types"] == 2).sum()),
+                "AM": int((section["types"] == AM_TYPE).sum()),
+                "BC": int((section["types"] == BC_TYPE).sum()),
             },
-            "total": {"AM": int((types == 1).sum()), "BC": int((types == 2).sum())},
+            "total": {"AM": int((types == AM_TYPE).sum()), "BC": int((types == BC_TYPE).sum())},
         },
         "mean_speed": float(np.linalg.norm(snap["v"][in_die], axis=1).mean())
         if in_die.any()
