@@ -167,6 +167,11 @@ def group_configs(root: Path) -> dict[str, dict]:
     return {"physical": physical, **{k: presets[k] for k in ("paper", "default", "smoke")}}
 
 
+def _period(plan: dict) -> float:
+    """One screw revolution of the plan (s); both screws turn at the case's rpm."""
+    return next(iter(plan["screws"].values()))["period"]
+
+
 def group_table(root: Path) -> str:
     """Markdown table of the governing groups for the physical system and each preset."""
     from cathode_dem.geometry import build, lab
@@ -209,8 +214,8 @@ def group_table(root: Path) -> str:
         ("screw revolutions, at most", lambda n: plans[n]["C"]["max_revolutions"]),
         ("particles at a solid fraction of 0.55", lambda n: cost[n]["particles"]),
         (
-            "particle-steps per revolution at 500 rpm",
-            lambda n: cost[n]["particles"] * 0.12 / plans[n]["C"]["dt"],
+            "particle-steps per revolution at 500 rpm (case C)",
+            lambda n: cost[n]["particles"] * _period(plans[n]["C"]) / plans[n]["C"]["dt"],
         ),
     )
     for label, get in extra:
