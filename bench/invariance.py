@@ -4,8 +4,8 @@ A cohesive AM/BC plug is pushed by a piston at the case-C screw flight-tip speed
 through a converging die into the filament, once at each preset's reduction
 (same plug, same physical times); the filament-section metrics of the study
 (porosity, BC-BC coordination number, AM-AM RDF peak) must agree within 10 %.
-The logic is ``cathode_dem.simulate.invariance``; this script parses arguments, writes the
-JSON and prints a Markdown table (for docs/model.md) to stdout. Progress goes to
+The logic is the subpackage ``cathode_dem.simulate.invariance``; this script parses arguments,
+writes the JSON and prints a Markdown table (for docs/model.md) to stdout. Progress goes to
 stderr.
 
     python bench/invariance.py [--quick] [--out results/invariance/invariance.json]
@@ -40,7 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow"))
 
 from cathode_dem.config import deep_merge  # noqa: E402
-from cathode_dem.simulate import invariance  # noqa: E402
+from cathode_dem.simulate.invariance import check, report  # noqa: E402
 
 
 def load_overlays(paths: list[Path]) -> dict:
@@ -125,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.workdir is not None
         else ROOT / "results" / "invariance" / (f"work{tag}")
     )
-    result = invariance.run_check(
+    result = check.run_check(
         root=args.root,
         mode=mode,
         cohesion=args.cohesion,
@@ -135,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
         command=command.strip(),
         overlay=overlay,
     )
-    print(invariance.markdown_table(result))
+    print(report.markdown_table(result))
     print(f"[invariance] written {out} ({result['wall_time_s']:.0f} s)", file=sys.stderr)
     return 0
 
@@ -158,12 +158,12 @@ def sweep(args: argparse.Namespace, command: str) -> int:
     out = args.out or ROOT / "results" / "invariance" / f"sweep_{args.cohesion}.json"
     workdir = args.workdir or ROOT / "results" / "invariance" / f"work_sweep_{args.cohesion}"
     try:
-        result = invariance.run_sweep(
+        result = check.run_sweep(
             args.root, args.divisor, reference, workdir, out=out, command=command
         )
     except ValueError as err:
         raise SystemExit(f"--reference {reference_path}: {err}") from None
-    print(invariance.sweep_table(result))
+    print(report.sweep_table(result))
     print(f"[invariance] written {out} ({result['wall_time_s']:.0f} s)", file=sys.stderr)
     return 0
 

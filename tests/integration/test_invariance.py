@@ -19,8 +19,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from cathode_dem.config import preset_configs
 from cathode_dem.io import read_json
-from cathode_dem.simulate import invariance as inv
+from cathode_dem.simulate.invariance import (
+    analysis,
+    check,
+    configuration,
+    decks,
+    meshes,
+    report,
+)
 from cathode_dem.simulate.materials import pair_map
 
 from tests.conftest import ROOT
@@ -73,24 +81,24 @@ def test_overlay_is_merged_into_both_presets(tmp_path) -> None:
     second.write_text(yaml.safe_dump({"cohesion": {"low": {"AM-BC": 9.0e3}}}))
     overlay = _bench_module().load_overlays([first, second])
     assert overlay == {"cohesion": {"low": {"BC-BC": 1.0e4, "AM-BC": 9.0e3}}}
-    plain, merged = inv.preset_configs(ROOT), inv.preset_configs(ROOT, overlay)
+    plain, merged = preset_configs(ROOT), preset_configs(ROOT, overlay)
     for preset in PRESETS:
         low = merged[preset]["cohesion"]["low"]
         assert low["BC-BC"] == 1.0e4 and low["AM-BC"] == 9.0e3
         assert low["BC-wall"] == plain[preset]["cohesion"]["low"]["BC-wall"]  # untouched keys
         assert merged[preset]["cohesion"]["high"] == plain[preset]["cohesion"]["high"]
         assert merged[preset]["reductions"] == plain[preset]["reductions"]  # presets kept apart
-        settings = inv.run_settings(merged[preset], "low", preset)
+        settings = configuration.run_settings(merged[preset], "low", preset)
         ced = pair_map(settings["materials"]["cohesion_energy_density"])
         assert ced[("BC", "BC")] == pytest.approx(1.0e4 * settings["cohesion_scale"])
     assert merged["paper"]["reductions"]["stiffness_divisor"] == 1000
 
 
 def test_meshes_pass_the_project_checks_and_the_deck_is_the_projects(tmp_path) -> None:
-    config = inv.preset_configs(ROOT)["default"]
-    settings = inv.run_settings(config, "low", "default")
+    config = preset_configs(ROOT)["default"]
+    settings = configuration.run_settings(config, "low", "default")
     layout = {"box": [-1e-4, 1e-4, -1e-4, 1e-4, 8e-4, 1.2e-3], "meshes": ["barrel", "piston"]}
-    deck = inv.render_motion_deck(settings, layout, [("stroke", 10, -1e-3)], 5)
+    deck = decks.render_motion_deck(settings, layout, [("stroke", 10, -1e-3)], 5)
     assert (
         "pair_style gran model hertz tangential history cohesion sjkr rolling_friction cdt" in deck
     )
@@ -99,8 +107,8 @@ def test_meshes_pass_the_project_checks_and_the_deck_is_the_projects(tmp_path) -
     scale = settings["cohesion_scale"]
     assert ced[("BC", "wall")] == pytest.approx(config["cohesion"]["low"]["BC-wall"] * scale)
     assert ced[("AM", "wall")] == ced[("wall", "wall")] == 0.0
-    stats = inv.write_meshes(
-        inv.die_meshes(inv.QUICK.die, 60e-6, 58e-6, 0.5e-6, closed=False), tmp_path
+    stats = meshes.write_meshes(
+        meshes.die_meshes(configuration.QUICK.die, 60e-6, 58e-6, 0.5e-6, closed=False), tmp_path
     )
     assert set(stats) == {"barrel", "cone", "filament", "piston"}
     assert all((tmp_path / f"{name}.stl").read_text().startswith("solid") for name in stats)
@@ -124,7 +132,7 @@ def test_plug_is_coherent_at_the_study_reduction(quick) -> None:
     # measured in the quick mode: 0.2 % (paper), 1 % (default); the study wants < 5 %
     crit = result["runs"]["paper"]["criteria"]
     assert crit["coherent"], crit
-    assert crit["bc_without_contact"] < inv.MAX_BC_WITHOUT_CONTACT
+    assert crit["bc_without_contact"] < analysis.MAX_BC_WITHOUT_CONTACT
 
 
 def test_metrics_are_finite_and_overlaps_small(quick) -> None:
@@ -160,18 +168,18 @@ def test_same_physical_protocol_at_both_reductions(quick) -> None:
 def test_comparison_is_computed_from_the_two_runs(quick) -> None:
     result, tmp = quick
     comp = result["comparison"]
-    assert set(comp["deciding"]) == set(inv.DECIDING_METRICS)
+    assert set(comp["deciding"]) == set(check.DECIDING_METRICS)
     for key, entry in comp["deciding"].items():
         p = result["runs"]["paper"]["metrics"][key]
         d = result["runs"]["default"]["metrics"][key]
         assert entry["paper"] == p and entry["default"] == d
         assert entry["relative_difference"] == pytest.approx((d - p) / p)
-        assert entry["agree"] == (abs(entry["relative_difference"]) <= inv.TOLERANCE)
+        assert entry["agree"] == (abs(entry["relative_difference"]) <= check.TOLERANCE)
     assert comp["agree"] == all(e["agree"] for e in comp["deciding"].values())
     for preset in PRESETS:
         assert Path(comp["computed_from"][preset]).is_relative_to(tmp)
         assert (Path(comp["computed_from"][preset]) / "dumps" / "final.dump").exists()
-    table = inv.markdown_table(result)
+    table = report.markdown_table(result)
     assert table.count("\n|") >= 3 + len(comp["informational"]) - 2
     assert np.isfinite(result["wall_time_s"])
 
@@ -181,7 +189,7 @@ def test_with_divisor_keeps_every_static_group_and_moves_inertia() -> None:
     from cathode_dem.simulate import groups
     from cathode_dem.simulate import materials as mat
 
-    default = inv.preset_configs(ROOT)["default"]
+    default = preset_configs(ROOT)["default"]
 
     def bc_groups(config):
         f = mat.formulation_from_components(
@@ -196,7 +204,7 @@ def test_with_divisor_keeps_every_static_group_and_moves_inertia() -> None:
         )
         return groups.pair_groups(sim, "BC", "BC", tip_speed=4e-3, feed_speed=0.02, shear_rate=1e2)
 
-    base, swept = bc_groups(default), bc_groups(inv.with_divisor(default, 1e4))
+    base, swept = bc_groups(default), bc_groups(check.with_divisor(default, 1e4))
     for key in (
         "cohesion_number_ced_over_estar",
         "cohesive_overlap_over_radius",
@@ -213,15 +221,15 @@ def test_with_divisor_keeps_every_static_group_and_moves_inertia() -> None:
 def test_sweep_reuses_the_reference_and_refuses_a_stale_one(quick, tmp_path) -> None:
     """One divisor against the quick check: the paper run is reused, not re-run."""
     result, _ = quick
-    sweep = inv.run_sweep(ROOT, [3e5], result, tmp_path / "sweep", progress=lambda _: None)
+    sweep = check.run_sweep(ROOT, [3e5], result, tmp_path / "sweep", progress=lambda _: None)
     (point,) = sweep["points"]
     run = point["run"]
     assert run["settings"]["reductions"]["stiffness_divisor"] == 3e5
     assert sweep["paper"]["workdir"] == result["runs"]["paper"]["workdir"]
     assert point["comparison"]["computed_from"]["default"] == run["workdir"]
     assert run["metrics"]["section_particles"] > 0
-    assert "| paper: E/1000" in inv.sweep_table(sweep)
+    assert "| paper: E/1000" in report.sweep_table(sweep)
     stale = json.loads(json.dumps(result))
     stale["runs"]["paper"]["settings"]["dt"] *= 2
     with pytest.raises(ValueError, match="other paper settings"):
-        inv.run_sweep(ROOT, [3e5], stale, tmp_path / "stale", progress=lambda _: None)
+        check.run_sweep(ROOT, [3e5], stale, tmp_path / "stale", progress=lambda _: None)

@@ -1,0 +1,167 @@
+"""The LIGGGHTS decks: the insertion of the loose plug, the piston's motion phases, and the
+``read_data`` file that hands a plug from one run to the next."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from cathode_dem.io import write_text
+from cathode_dem.simulate.deck import PAIR_STYLE, deck_number, physics_lines
+from cathode_dem.simulate.invariance.configuration import Protocol
+from cathode_dem.simulate.invariance.meshes import Z_OFFSET
+from cathode_dem.vocabulary import ATOM_TYPES
+
+#: LIGGGHTS seeds (primes > 10000).
+SEEDS = {"am": 15485863, "bc": 15485867, "dist": 32452843, "barrel": 49979687, "cone": 67867967}
+WALL_TYPE = ATOM_TYPES["wall"]
+#: The columns of every dump the decks write.
+DUMP_COLUMNS = "id type x y z vx vy vz radius"
+
+
+def _deck_z(z: float) -> str:
+    """A height in LIGGGHTS's coordinates."""
+    return deck_number(z + Z_OFFSET)
+
+
+def _head(settings: dict, start: str) -> list[str]:
+    """Deck start: box (``create_box`` or ``read_data`` line given), materials, contact model."""
+    return [
+        "atom_style granular",
+        "atom_modify map array",
+        "boundary f f f",
+        "newton off",
+        "communicate single vel yes",
+        "units si",
+        "processors 1 1 1",
+        start,
+        *physics_lines(settings),
+    ]
+
+
+def _walls(names: list[str]) -> list[str]:
+    """Static meshes, the piston (with its force), and the one mesh wall fix listing all."""
+    lines = [
+        f"fix {name} all mesh/surface file meshes/{name}.stl type {WALL_TYPE} "
+        "curvature_tolerant yes"
+        for name in names
+        if name != "piston"
+    ]
+    lines.append(f"fix piston all mesh/surface/stress file meshes/piston.stl type {WALL_TYPE}")
+    return lines + [
+        f"fix walls all wall/gran {PAIR_STYLE} mesh n_meshes {len(names)} meshes {' '.join(names)}"
+    ]
+
+
+def _thermo(every: int, settings: dict) -> list[str]:
+    return [
+        "fix integrate all nve/sphere",
+        f"fix ts all check/timestep/gran {every} "
+        f"{deck_number(settings['rayleigh_fraction'] * 1.0001)} 1.0",
+        "group am type 1",
+        "group bc type 2",
+        "variable n_am equal count(am)",
+        "variable n_bc equal count(bc)",
+        "variable fz equal f_piston[3]",
+        "thermo_style custom step time atoms ke v_n_am v_n_bc v_fz f_ts[1] f_ts[3] cpu",
+        f"thermo {every}",
+        "thermo_modify lost ignore norm no flush yes",
+    ]
+
+
+def render_insertion_deck(settings: dict, protocol: Protocol, layout: dict) -> str:
+    """Stage 1: insert the loose premixed plug in the barrel and the cone (lid closed)."""
+    die, m = protocol.die, settings["materials"]
+    inset = 0.5e-6
+    f_am, f_bc = settings["number_fractions"]["AM"], settings["number_fractions"]["BC"]
+    lines = _head(
+        settings,
+        f"region domain block {' '.join(deck_number(v) for v in layout['box'])} units box\n"
+        "create_box 3 domain",
+    )
+    lines += _walls(layout["meshes"])
+    for ptype, key in (("AM", "am"), ("BC", "bc")):
+        lines.append(
+            f"fix template_{key} all particletemplate/sphere {SEEDS[key]} atom_type "
+            f"{ATOM_TYPES[ptype]} density constant {deck_number(m['density'][ptype])} "
+            f"radius constant {deck_number(m['diameter'][ptype] / 2)} volume_limit 1e-24"
+        )
+    lines += [
+        # number fractions: the formulation's volume fractions (MODEL.md)
+        f"fix dist all particledistribution/discrete/numberbased {SEEDS['dist']} 2 "
+        f"template_am {deck_number(f_am)} template_bc {deck_number(f_bc)}",
+        f"region plug_barrel cylinder z 0.0 0.0 {deck_number(die.r_barrel - inset)} "
+        f"{_deck_z(die.cone_height)} {_deck_z(layout['z_plug_top'])} units box "
+        "volume_limit 1e-24",
+        f"region plug_cone cone z 0.0 0.0 {deck_number(die.r_outlet - inset)} "
+        f"{deck_number(die.r_barrel - inset)} {_deck_z(inset)} {_deck_z(die.cone_height)} "
+        "units box volume_limit 1e-24",
+    ]
+    for region in ("barrel", "cone"):
+        lines.append(
+            f"fix plug_{region} all insert/pack seed {SEEDS[region]} distributiontemplate dist "
+            "insert_every once overlapcheck yes all_in yes "
+            f"volumefraction_region {deck_number(protocol.insert_volume_fraction)} "
+            f"region plug_{region} ntry_mc 10000"
+        )
+    lines += _thermo(1, settings)
+    lines += ["run 1", f"write_dump all custom dumps/inserted.dump {DUMP_COLUMNS}"]
+    return "\n".join(lines) + "\n"
+
+
+def render_motion_deck(
+    settings: dict,
+    layout: dict,
+    phases: list[tuple[str, int, float]],
+    thermo_every: int,
+    frames: tuple[str, int] | None = None,
+) -> str:
+    """Read ``plug.data`` and run ``phases``: ``(name, steps, piston velocity)`` in turn
+    (velocity 0: piston at rest), each ending with ``dumps/<name>.dump``; the last state
+    is also ``dumps/final.dump``. ``frames = (name, every)`` dumps
+    ``dumps/frame_<step>.dump`` during that phase."""
+    lines = _head(settings, "read_data plug.data")
+    lines += _walls(layout["meshes"])
+    lines += _thermo(thermo_every, settings)
+    for name, steps, velocity in phases:
+        lines.append(f"# {name}")
+        if velocity:
+            lines.append(
+                f"fix move_{name} all move/mesh mesh piston linear 0.0 0.0 {deck_number(velocity)}"
+            )
+        if frames and frames[0] == name:
+            lines.append(f"dump frames all custom {frames[1]} dumps/frame_*.dump {DUMP_COLUMNS}")
+        lines.append(f"run {steps}")
+        if frames and frames[0] == name:
+            lines.append("undump frames")
+        if velocity:
+            lines.append(f"unfix move_{name}")
+        lines.append(f"write_dump all custom dumps/{name}.dump {DUMP_COLUMNS}")
+    lines.append(f"write_dump all custom dumps/final.dump {DUMP_COLUMNS}")
+    return "\n".join(lines) + "\n"
+
+
+def write_data(path: Path, snap: dict, box: list[float], densities: dict[str, float]) -> None:
+    """A LIGGGHTS ``read_data`` file (atom_style granular) of particles at rest; ``snap`` in the
+    die's coordinates (die exit at z = 0), ``box`` in LIGGGHTS's."""
+    density = {ATOM_TYPES[k]: v for k, v in densities.items()}
+    lines = [
+        "LIGGGHTS data file: the compacted plug (cathode_dem.simulate.invariance)",
+        "",
+        f"{len(snap['id'])} atoms",
+        "3 atom types",
+        "",
+        f"{deck_number(box[0])} {deck_number(box[1])} xlo xhi",
+        f"{deck_number(box[2])} {deck_number(box[3])} ylo yhi",
+        f"{deck_number(box[4])} {deck_number(box[5])} zlo zhi",
+        "",
+        "Atoms",
+        "",
+    ]
+    for k, (i, t) in enumerate(zip(snap["id"], snap["type"], strict=True)):
+        x = snap["x"][k]
+        lines.append(
+            f"{int(i)} {int(t)} {deck_number(2.0 * snap['radius'][k])} "
+            f"{deck_number(density[int(t)])} {deck_number(x[0])} {deck_number(x[1])} "
+            f"{_deck_z(x[2])}"
+        )
+    write_text(path, "\n".join(lines) + "\n")
