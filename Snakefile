@@ -31,15 +31,11 @@ localrules:
     run_summary,
 
 
-def study_outputs():
-    """Everything the study produces: per-case results, tables, figures and movies."""
-    outputs = [f"{RESULTS}/cases.tsv", f"{RESULTS}/properties.tsv"]
-    outputs += expand(f"{RESULTS}/sim/{{case}}/run.json", case=CASE_NAMES)
-    outputs += expand(f"{RESULTS}/structure/{{case}}.json", case=CASE_NAMES)
-    return outputs + figure_outputs()
-
-
 rule all:
     default_target: True
     input:
-        study_outputs(),
+        f"{RESULTS}/cases.tsv",
+        f"{RESULTS}/properties.tsv",
+        expand(f"{RESULTS}/sim/{{case}}/run.json", case=CASE_NAMES),
+        expand(f"{RESULTS}/structure/{{case}}.json", case=CASE_NAMES),
+        FIGURE_TARGETS,

@@ -1,7 +1,7 @@
 # The study's figures, summary tables, supporting movies and the report.
 #
 # Which cases each figure compares comes from config["figures"]; an empty list
-# renders a placeholder figure that says so (the targets of study_outputs()
+# renders a placeholder figure that says so (the targets of rule all
 # stay the same for every config). The code a figure is drawn with (its module,
 # the figure modules that imports and the style file) is an input of its rule, so
 # editing it reruns the figures drawn with it, never simulations.
@@ -19,8 +19,8 @@ PLOT_STYLE = f"{workflow.basedir}/resources/plot_style.mplstyle"
 plot_code = lambda module: figure_targets.plot_code(FIGURE_CODE, PLOT_STYLE, module)
 FIG_CASES = figure_targets.figure_case_lists(config["figures"], CASE_BY_NAME)
 SWEEPS = figure_targets.sweep_groups(CASES)
-# Every figure, movie and table target (for study_outputs()).
-figure_outputs = lambda: figure_targets.figure_targets(
+# Every figure, movie and table target (inputs of rule all).
+FIGURE_TARGETS = figure_targets.figure_targets(
     RESULTS, CASE_NAMES, SWEEPS, config["figures"]["movies"]
 )
 
