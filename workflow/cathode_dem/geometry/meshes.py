@@ -57,7 +57,7 @@ def _quad(a: int, b: int, c: int, e: int, pts: np.ndarray) -> list[tuple[int, in
     return [(a, b, e), (b, c, e)]
 
 
-def _grid_faces(ids: np.ndarray, pts: np.ndarray, periodic: bool = True) -> np.ndarray:
+def grid_faces(ids: np.ndarray, pts: np.ndarray, periodic: bool = True) -> np.ndarray:
     """Triangles of a structured grid of vertex ids (rows, columns); columns wrap if periodic."""
     rows, cols = ids.shape
     faces = []
@@ -99,7 +99,7 @@ def tube_volume_below(pts: np.ndarray, faces: np.ndarray, z_cut: float) -> float
     return tube_volume(flat, np.arange(len(flat)).reshape(-1, 3))
 
 
-def _oriented(pts: np.ndarray, faces: np.ndarray, outward: bool) -> np.ndarray:
+def oriented(pts: np.ndarray, faces: np.ndarray, outward: bool) -> np.ndarray:
     """Faces wound so that normals point out of (or into) the enclosed volume."""
     return faces if (tube_volume(pts, faces) > 0) == outward else faces[:, ::-1]
 
@@ -205,7 +205,7 @@ def screw_mesh(
         faces.append((bottom, b_ids[0], a_ids[0]))
     pts_arr, cap = _cone_cap(scr, cone, pts_arr, np.array([ids[-1] for ids, _ in columns]))
     faces_arr = np.array(faces + cap, dtype=int)
-    return pts_arr, _oriented(pts_arr, faces_arr, outward=True)
+    return pts_arr, oriented(pts_arr, faces_arr, outward=True)
 
 
 def _cone_cap(
@@ -313,7 +313,8 @@ def _union_contour(d: Dimensions, left: Screw, z: float, n: int) -> np.ndarray:
     return np.stack([rho * dirs[:, 0], rho * dirs[:, 1], np.full(n, z)], axis=1)
 
 
-def _fan(centre: np.ndarray, ring: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def fan(centre: np.ndarray, ring: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A fan of triangles from ``centre`` to each edge of the closed polygon ``ring``."""
     pts = np.vstack([centre, ring])
     n = len(ring)
     faces = np.array([(0, 1 + j, 1 + (j + 1) % n) for j in range(n)], dtype=int)
@@ -340,7 +341,7 @@ def wall_meshes(d: Dimensions, left: Screw, res: dict) -> dict[str, tuple[np.nda
     pts = loop.reshape(-1, 3)
     out["barrel"] = (
         pts,
-        _oriented(pts, _grid_faces(np.arange(rows * cols).reshape(rows, cols), pts), False),
+        oriented(pts, grid_faces(np.arange(rows * cols).reshape(rows, cols), pts), False),
     )
 
     top = loop[-1]
@@ -354,7 +355,7 @@ def wall_meshes(d: Dimensions, left: Screw, res: dict) -> dict[str, tuple[np.nda
     throat[:, :, 2] = heights[:, None]
     pts = throat.reshape(-1, 3)
     ids = np.arange(len(pts)).reshape(throat.shape[:2])
-    out["throat"] = (pts, _oriented(pts, _grid_faces(ids, pts), False))
+    out["throat"] = (pts, oriented(pts, grid_faces(ids, pts), False))
 
     lid_ring = throat[-1]
     half = 0.5 * float(d.centre_distance(d.length_modelled))
@@ -375,7 +376,7 @@ def wall_meshes(d: Dimensions, left: Screw, res: dict) -> dict[str, tuple[np.nda
     die = (1.0 - lam)[:, None, None] * contour[None] + lam[:, None, None] * outlet[None]
     pts = die.reshape(-1, 3)
     ids = np.arange(len(pts)).reshape(die.shape[:2])
-    out["die"] = (pts, _oriented(pts, _grid_faces(ids, pts), False))
+    out["die"] = (pts, oriented(pts, grid_faces(ids, pts), False))
 
     n_f, length_f = res["filament_segments"], p["filament_length"]
     phi = 2.0 * math.pi * np.arange(n_f) / n_f
@@ -390,8 +391,8 @@ def wall_meshes(d: Dimensions, left: Screw, res: dict) -> dict[str, tuple[np.nda
     )
     pts = fil.reshape(-1, 3)
     ids = np.arange(len(pts)).reshape(fil.shape[:2])
-    out["filament"] = (pts, _oriented(pts, _grid_faces(ids, pts), False))
-    pts, faces = _fan(np.array([0.0, 0.0, -length_f]), fil[-1])
+    out["filament"] = (pts, oriented(pts, grid_faces(ids, pts), False))
+    pts, faces = fan(np.array([0.0, 0.0, -length_f]), fil[-1])
     out["outlet"] = (pts, _facing_down(pts, faces))
     return out
 

@@ -3,13 +3,13 @@ speed (the case-C screw flight-tip speed) and a preset's simulated materials and
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
+from cathode_dem.cases.table import read_cases
 from cathode_dem.geometry.lab import load_lab_parameters
 from cathode_dem.simulate import materials, runplan
 
@@ -120,12 +120,11 @@ PROTOCOLS = {"full": FULL, "quick": QUICK}
 
 
 def case_rpm(root: Path, config: dict, case: str = "C") -> float:
-    """Screw speed of ``case`` from the case table config names."""
+    """Screw speed of ``case`` from the case table config names (read and checked)."""
     path = Path(root) / config["cases"]
-    with open(path, newline="") as fh:
-        for row in csv.DictReader(fh, delimiter="\t"):
-            if row["case"] == case:
-                return float(row["rpm"])
+    for row in read_cases(path, config):
+        if row["case"] == case:
+            return row["rpm"]
     raise ValueError(f"{path}: no case {case!r}")
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from cathode_dem.geometry.meshcheck import Mesh, check_mesh
+from cathode_dem.geometry.meshes import fan, grid_faces, oriented
 from cathode_dem.geometry.stl import stl_text
 from cathode_dem.simulate.invariance.configuration import Die
 
@@ -29,28 +30,15 @@ def _tube(z: np.ndarray, r: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]
         ],
         axis=1,
     )
-    faces = []
-    for i in range(len(z) - 1):
-        for j in range(n):
-            a, b = i * n + j, i * n + (j + 1) % n
-            c, e = (i + 1) * n + (j + 1) % n, (i + 1) * n + j
-            if np.linalg.norm(pts[a] - pts[c]) <= np.linalg.norm(pts[b] - pts[e]):
-                faces += [(a, b, c), (a, c, e)]
-            else:
-                faces += [(a, b, e), (b, c, e)]
-    faces = np.array(faces, dtype=int)
-    tri = pts[faces]
-    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    outward = np.einsum("ij,ij->i", normal[:, :2], tri.mean(axis=1)[:, :2]).sum() > 0
-    return pts, faces[:, ::-1] if outward else faces
+    faces = grid_faces(np.arange(len(z) * n).reshape(len(z), n), pts, periodic=True)
+    return pts, oriented(pts, faces, outward=False)
 
 
 def _disc(radius: float, z: float, n: int, normal_up: bool) -> tuple[np.ndarray, np.ndarray]:
     """A flat disc: a fan of ``n`` triangles around its centre."""
     phi = 2.0 * math.pi * np.arange(n) / n
     ring = np.stack([radius * np.cos(phi), radius * np.sin(phi), np.full(n, z)], axis=1)
-    pts = np.vstack([[0.0, 0.0, z], ring])
-    faces = np.array([(0, 1 + j, 1 + (j + 1) % n) for j in range(n)], dtype=int)
+    pts, faces = fan(np.array([0.0, 0.0, z]), ring)
     return pts, faces if normal_up else faces[:, ::-1]
 
 
