@@ -10,11 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from cathode_dem.cases.table import read_cases
-from cathode_dem.geometry.lab import load_lab_parameters
 from cathode_dem.simulate import materials, runplan
-
-#: Tip diameter when the lab geometry cannot be read (m).
-FALLBACK_TIP_DIAMETER = 177e-6
 
 
 @dataclass(frozen=True)
@@ -129,24 +125,15 @@ def case_rpm(root: Path, config: dict, case: str = "C") -> float:
 
 
 def tip_diameter_from_config(root: Path, config: dict) -> tuple[float, str]:
-    """Flight-tip diameter where the modelled screws end (``screw_tip_diameter_cut``).
+    """Flight-tip diameter where the modelled screws end, as rule geometry scales it
+    (``screw_tip_diameter_cut`` of the dimension model), and where it comes from."""
+    from cathode_dem import budget  # the dimension model without files; imports runplan
 
-    The lab screws scaled to the configured outlet, the tip diameter interpolated
-    linearly at ``keep_length_fraction`` of the screw length from the tip end, as
-    ``geometry.build.build_geometry`` computes it. Falls back to ``FALLBACK_TIP_DIAMETER``.
-    """
-    geo = config.get("geometry", {})
-    try:
-        lab = load_lab_parameters(Path(root) / geo["lab_parameters"])
-        scale = float(geo["outlet_diameter"]) / float(lab["outlet_diameter"])
-        tip, feed = lab["screw_tip_diameter_tip"], lab["screw_tip_diameter_feed"]
-        d = scale * (tip + (feed - tip) * float(geo["keep_length_fraction"]))
-        return d, (
-            f"{geo['lab_parameters']} scaled by {scale:.4g}, at keep_length_fraction "
-            f"{geo['keep_length_fraction']}"
-        )
-    except (KeyError, OSError, ValueError, TypeError) as err:
-        return FALLBACK_TIP_DIAMETER, f"fallback {FALLBACK_TIP_DIAMETER} m ({err})"
+    scaled = budget.dimension_model(config, root)["scaled"]
+    return scaled["screw_tip_diameter_cut"], (
+        f"screw_tip_diameter_cut of {config['geometry']['lab_parameters']} scaled to "
+        f"outlet_diameter {config['geometry']['outlet_diameter']:g} m"
+    )
 
 
 def piston_speed(
