@@ -144,7 +144,9 @@ def _run_smoke(checkout: Path, package: Path) -> Path:
     env = dict(os.environ, PYTHONPATH=str(package))
     cmd = [sys.executable, "-m", "snakemake", "--cores", "2", "--configfile", "config/smoke.yaml"]
     print(f"running the smoke study in {checkout} with the package at {package}", flush=True)
-    subprocess.run(cmd, cwd=checkout, env=env, check=True, stdout=subprocess.DEVNULL)
+    done = subprocess.run(cmd, cwd=checkout, env=env, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise SystemExit(f"the smoke study failed in {checkout}:\n{done.stderr[-5000:]}")
     return checkout / "results" / "smoke"
 
 
