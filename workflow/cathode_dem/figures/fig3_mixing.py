@@ -52,17 +52,7 @@ def render_mixing_figure(
         rdf = read_json(structure_path)["rdf"]
         index = snapshot_times.nearest_index(snapshot_times.snapshot_times(snap_path), rdf["time"])
         snap = read_snapshot(snap_path, index)
-        images.append(
-            render3d.render_particles(
-                snap["x"],
-                snap["type"],
-                snap["radius"],
-                view,
-                scene,
-                snap.get("screw_angles"),
-                size=RENDER_SIZE,
-            )
-        )
+        images.append(render3d.render_snapshot(snap, view, scene, RENDER_SIZE))
         rdfs.append(rdf)
         snap_times.append(float(snap["time"]))
     images = render3d.crop_together(images)

@@ -63,17 +63,7 @@ def render_filling_figure(
         for t in shown:
             index = snapshot_times.nearest_index(times[row], t)
             snap = read_snapshot(snap_path, index)
-            renders.append(
-                render3d.render_particles(
-                    snap["x"],
-                    snap["type"],
-                    snap["radius"],
-                    view,
-                    scene,
-                    snap.get("screw_angles"),
-                    size=RENDER_SIZE,
-                )
-            )
+            renders.append(render3d.render_snapshot(snap, view, scene, RENDER_SIZE))
             note = f"{float(snap['time']) * 1e3:.3g} ms"
             if fill.get(index) is not None:
                 note += f", fill {100 * fill[index]:.0f} %"

@@ -7,7 +7,6 @@ downstream (along the filament axis) and, among equals, entered first.
 
 from __future__ import annotations
 
-import json
 import os
 import textwrap
 from collections.abc import Sequence
@@ -61,11 +60,6 @@ def write_gif(frames: Sequence[Image.Image], path: PathLike, frame_ms: int = 150
         )
 
 
-def _angles(snap: dict) -> dict:
-    angles = snap.get("screw_angles")
-    return json.loads(angles) if isinstance(angles, (str, bytes)) else (angles or {})
-
-
 def render_filling_movie(
     snapshots: PathLike, geometry_json: PathLike, case: dict, gif: PathLike, frame_ms: int = 150
 ) -> None:
@@ -75,11 +69,7 @@ def render_filling_movie(
     frames, notes = [], []
     for index in range(snapshot_count(snapshots)):
         snap = read_snapshot(snapshots, index)
-        frames.append(
-            render3d.render_particles(
-                snap["x"], snap["type"], snap["radius"], view, scene, _angles(snap), size=FRAME_SIZE
-            )
-        )
+        frames.append(render3d.render_snapshot(snap, view, scene, FRAME_SIZE))
         n_am = int(np.sum(snap["type"] == ATOM_TYPES["AM"]))
         n_bc = int(np.sum(snap["type"] == ATOM_TYPES["BC"]))
         notes.append(f"t = {float(snap['time']) * 1e3:.2f} ms   AM {n_am}   BC {n_bc}")
@@ -145,7 +135,9 @@ def render_trajectory_movie(
     for index in range(snapshot_count(snapshots)):
         snap = read_snapshot(snapshots, index)
         plotter = render3d.make_plotter(FRAME_SIZE)
-        render3d.add_scene(plotter, scene, _angles(snap), housing_opacity=0.08)
+        render3d.add_scene(
+            plotter, scene, render3d.snapshot_screw_angles(snap), housing_opacity=0.08
+        )
         if len(snap["x"]):
             plotter.add_mesh(
                 pv.PolyData(snap["x"]),

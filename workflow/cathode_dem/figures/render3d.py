@@ -7,6 +7,7 @@ Particle types are ``1`` (AM) and ``2`` (BC), coloured with ``style.TYPE_COLOURS
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
@@ -121,7 +122,7 @@ def render_particles(
     radius: np.ndarray,
     view: View,
     scene: Scene | None = None,
-    screw_angles: dict | str | None = None,
+    screw_angles: dict | None = None,
     size: tuple[int, int] = (1000, 800),
     housing_opacity: float = 0.12,
     crop: bool = False,
@@ -130,13 +131,22 @@ def render_particles(
 
     Renders of one figure share ``view`` and ``size``; crop them with ``crop_together``.
     """
-    import json
-
-    if isinstance(screw_angles, (str, bytes)):
-        screw_angles = json.loads(screw_angles)
     plotter = make_plotter(size)
     add_scene(plotter, scene, screw_angles, housing_opacity)
     if len(np.asarray(x).reshape(-1, 3)):
         _add_particles(plotter, x, types, radius)
     set_camera(plotter, view, size)
     return screenshot(plotter, crop)
+
+
+def snapshot_screw_angles(snap: dict) -> dict:
+    """The screw angles (radians) of a snapshot record (snapshots.h5 keeps them as JSON)."""
+    angles = snap.get("screw_angles")
+    return json.loads(angles) if isinstance(angles, (str, bytes)) else (angles or {})
+
+
+def render_snapshot(snap: dict, view: View, scene: Scene, size: tuple[int, int]) -> np.ndarray:
+    """A snapshot's particles in the extruder, the screws turned to the snapshot's angles."""
+    return render_particles(
+        snap["x"], snap["type"], snap["radius"], view, scene, snapshot_screw_angles(snap), size=size
+    )

@@ -12,7 +12,7 @@ run's work folder, so nothing from config reaches the deck as free text.
 from __future__ import annotations
 
 from cathode_dem.simulate.materials import pair_map
-from cathode_dem.vocabulary import ATOM_TYPES, MATERIAL_TYPES
+from cathode_dem.vocabulary import ATOM_TYPES, MATERIAL_TYPES, PARTICLE_TYPES
 
 PAIR_STYLE = "model hertz tangential history cohesion sjkr rolling_friction cdt"
 #: Column names of the deck's thermo output, in order (parsed by ``liggghts_log``).
@@ -123,7 +123,7 @@ def render_deck(plan: dict) -> str:
             f"axis {axis} period {deck_number(screw['period'])}"
         )
     lines.append(f"fix outlet_face all mesh/surface/planar file meshes/outlet.stl type {wall_type}")
-    lines += ["group am type 1", "group bc type 2"]
+    lines += [f"group {t.lower()} type {ATOM_TYPES[t]}" for t in PARTICLE_TYPES]
     for ptype, seeds in (("AM", plan["seeds"]["AM"]), ("BC", plan["seeds"]["BC"])):
         key = ptype.lower()
         lines += [

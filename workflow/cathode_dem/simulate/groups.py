@@ -174,23 +174,15 @@ def _period(plan: dict) -> float:
 
 def group_table(root: Path) -> str:
     """Markdown table of the governing groups for the physical system and each preset."""
-    from cathode_dem.geometry import build, lab
-    from cathode_dem.simulate import runplan  # imports this module
+    from cathode_dem import budget  # imports runplan, which imports this module
+    from cathode_dem.simulate import runplan
 
     configs = group_configs(root)
     plans: dict[str, dict[str, dict]] = {}
     cost: dict[str, dict] = {}
     for name, cfg in configs.items():
         cases = {c["case"]: c for c in read_cases(Path(root) / cfg["cases"], cfg)}
-        g = cfg["geometry"]
-        geometry = build.scaled_extruder(
-            lab=lab.load_lab_parameters(Path(root) / g["lab_parameters"]),
-            outlet_diameter=g["outlet_diameter"],
-            keep_length_fraction=g["keep_length_fraction"],
-            filament_length_diameters=g["filament_length_diameters"],
-            resolution=g.get("resolution", {}),
-            min_clearance=g["min_clearance"],
-        ).geometry
+        geometry = budget.dimension_model(cfg, root)
         plans[name] = {k: runplan.build_plan(cfg, cases[k], geometry) for k in "CDE"}
         cost[name] = runplan.estimate_cost(plans[name]["C"])
     names = list(configs)

@@ -17,13 +17,14 @@ import numpy as np
 from cathode_dem.io import write_json
 from cathode_dem.properties.contacts import contact_pairs
 from cathode_dem.simulate import liggghts_log, materials, runplan, snapshots, steady_state
+from cathode_dem.vocabulary import PARTICLE_TYPES
 
 
 def totals(segments: list[dict]) -> dict:
     """Cumulative particle counts and masses over segments."""
-    fed = {t: sum(s["count_in"][t] for s in segments) for t in ("AM", "BC")}
-    prefilled = {t: sum(s["count_prefill"][t] for s in segments) for t in ("AM", "BC")}
-    out = {t: sum(s["count_out"][t] for s in segments) for t in ("AM", "BC")}
+    fed = {t: sum(s["count_in"][t] for s in segments) for t in PARTICLE_TYPES}
+    prefilled = {t: sum(s["count_prefill"][t] for s in segments) for t in PARTICLE_TYPES}
+    out = {t: sum(s["count_out"][t] for s in segments) for t in PARTICLE_TYPES}
     inside = segments[-1]["atoms"] if segments else 0
     total_in = sum(fed.values()) + sum(prefilled.values())
     return {
@@ -32,8 +33,8 @@ def totals(segments: list[dict]) -> dict:
         "out": out,
         "inside": inside,
         "lost": total_in - out["AM"] - out["BC"] - inside,
-        "mass_fed": {t: sum(s["mass_in"][t] for s in segments) for t in ("AM", "BC")},
-        "mass_out": {t: sum(s["mass_out"][t] for s in segments) for t in ("AM", "BC")},
+        "mass_fed": {t: sum(s["mass_in"][t] for s in segments) for t in PARTICLE_TYPES},
+        "mass_out": {t: sum(s["mass_out"][t] for s in segments) for t in PARTICLE_TYPES},
     }
 
 
@@ -119,7 +120,7 @@ def write_case_outputs(
     seg_time = plan["segment_time"]
     requested = {
         t: sum(s["feed"][t] for s in segs) * seg_time * plan["feed"][t]["mass_rate"]
-        for t in ("AM", "BC")
+        for t in PARTICLE_TYPES
     }
     wall = sum(s["wall_time"] for s in segs)
     particle_steps = sum(s["particle_steps"] for s in segs)
@@ -142,7 +143,7 @@ def write_case_outputs(
         "particles": counts,
         "feed_delivered_fraction": {
             t: counts["mass_fed"][t] / requested[t] if requested[t] > 0 else None
-            for t in ("AM", "BC")
+            for t in PARTICLE_TYPES
         },
         "fed_am_volume_fraction": materials.am_volume_fraction_of(counts["mass_fed"], dens),
         "outlet_am_volume_fraction": materials.am_volume_fraction_of(counts["mass_out"], dens),

@@ -7,6 +7,7 @@ the segment records the run control keeps in ``progress.json``.
 from __future__ import annotations
 
 from cathode_dem.simulate import materials, runplan
+from cathode_dem.vocabulary import PARTICLE_TYPES
 
 
 def filled(fill_fraction: float, criterion: dict) -> bool:
@@ -36,7 +37,7 @@ def filled_and_stationary(segments: list[dict], plan: dict) -> tuple[bool, dict]
     halves = (recent[:half], recent[half:])
 
     def summary(part):
-        mass = {t: sum(s["mass_out"][t] for s in part) for t in ("AM", "BC")}
+        mass = {t: sum(s["mass_out"][t] for s in part) for t in PARTICLE_TYPES}
         n = sum(s["count_out"]["AM"] + s["count_out"]["BC"] for s in part)
         fill = sum(s["fill_fraction"] for s in part) / len(part)
         flow = (mass["AM"] + mass["BC"]) / (len(part) * segment_time)
