@@ -79,28 +79,61 @@ contact:
 
 # Cohesion energy density (J/m3) sets, chosen per case by name. Values are for
 # the study's stiffness (E/1000); a preset at another stiffness divisor scales
-# them by reductions.cohesion_exponent (materials.simulated_materials).
-# Low: CED/E* = 0.016 for BC-BC, resting overlap 0.6 % of R* (LIGGGHTS's sjkr
-# area, 2 pi R* delta), BC-BC Bond number (pull-off force over a BC particle's
-# weight) 64: a cohesive paste. bench/invariance.py finds both sets too weak for
-# the study's dense-suspension criterion in the filament (docs/model.md). High: three times more between AM-BC and
-# BC-BC, standing in for a more viscous melt (lower extrusion temperature);
-# resting overlap 5 % of R*. AM-AM carries no binder, hence no cohesion.
+# them by reductions.cohesion_exponent (materials.simulated_materials). They are
+# set by one criterion on one paste (cohesion_criterion below), never by how a
+# case comparison comes out; rule all refuses a set that misses it.
+# Low: BC-BC 9.6e3, the smallest round value that meets the criterion (9.58e3;
+# `python -m cathode_dem.simulate.cohesion_criterion` prints it); resting overlap
+# 0.021 R*. AM-BC as BC-BC: the binder wets the AM agglomerates, and the contact is
+# the same molten polymer. High: three times the low AM-BC and BC-BC, standing in
+# for a more viscous melt (lower extrusion temperature), the ratio of the earlier
+# estimate, for which no source gives another; resting overlap 0.187 R* (below the
+# criterion's 0.2). BC-wall: half the low BC-BC in both sets. The criterion's wall
+# argument: the paste must slip along the polished steel of barrel, die and
+# filament tube rather than tear inside itself (a paste that sticks to the wall
+# more than to itself is held in the filament tube by the wall, which the lab's
+# filament, landing on a belt, never is), so the wall's work of adhesion stays
+# below the paste's own; a half keeps it clearly below without a source for the
+# value. Melt viscosity does not change the steel, hence the same BC-wall in both.
+# AM-AM carries no binder, hence no cohesion.
 cohesion:
   low:
     AM-AM: 0.0
-    AM-BC: 5.0e+3
-    BC-BC: 5.0e+3
+    AM-BC: 9.6e+3
+    BC-BC: 9.6e+3
     AM-wall: 0.0
-    BC-wall: 2.5e+3
+    BC-wall: 4.8e+3
     wall-wall: 0.0
   high:
     AM-AM: 0.0
-    AM-BC: 1.5e+4
-    BC-BC: 1.5e+4
+    AM-BC: 2.88e+4
+    BC-BC: 2.88e+4
     AM-wall: 0.0
-    BC-wall: 2.5e+3
+    BC-wall: 4.8e+3
     wall-wall: 0.0
+
+# The requirement every cohesion set must meet (simulate/cohesion_criterion.py): the
+# extrudate carries its own weight as it leaves the die. Rumpf's tensile strength
+# phi Z F_po / (pi d_BC^2), with F_po the BC-BC pull-off force of the sjkr + Hertz
+# contact at the study's stiffness, must reach safety_factor times the weight stress
+# phi rho_s g L of the filament hanging a length L below the die (phi cancels).
+cohesion_criterion:
+  # Rumpf's estimate loads every contact of a cross-section to its pull-off force at
+  # once; a packing fails progressively from its weakest contacts, and the filament
+  # is stretched while it swings and is drawn, not only hung. Twice the static
+  # weight asks the estimate to hold with that margin.
+  safety_factor: 2.0
+  # BC-BC coordination of the extruded filament at the study's reduction: 3.0-3.4
+  # measured in the plug's section (docs/model.md); the lower end, where the paste
+  # leaves the die and relaxes.
+  coordination_number: 3.0
+  # The filament section the study adds after the die: 5 outlet diameters of 60 um,
+  # the longest free span of extrudate the model has. A property of the studied
+  # process, not of a preset's filament tube, so it is written here.
+  hanging_length: 3.0e-4
+  # Hertz and sjkr hold for overlaps small against R*; above a fifth the contact law
+  # is far outside its range (DEM practice keeps overlaps near 1 %).
+  max_resting_overlap_over_radius: 0.2
 
 reductions:
   # Young's moduli of all materials are divided by this (the study: 1000).

@@ -11,6 +11,7 @@ from cathode_dem.config import (
     validate,
 )
 from cathode_dem.io import DamagedFileError
+from cathode_dem.simulate import cohesion_criterion
 from cathode_dem.simulate.runplan import PLAN_CONFIG_KEYS, cluster_request
 from cathode_dem.stage import describe_damage
 from snakemake.exceptions import WorkflowError
@@ -18,8 +19,9 @@ from snakemake.exceptions import WorkflowError
 try:
     # relative paths in the config are relative to the working directory, as in the rules
     CASES = validate(config, root=Path.cwd())
+    cohesion_criterion.check(config)
     PREDICTIONS = budget.check(config, CASES, root=Path.cwd())
-except ConfigError as err:
+except (ConfigError, cohesion_criterion.CohesionCriterionError) as err:
     sys.stderr.write(f"Configuration error: {err}\n")
     sys.exit(1)
 if workflow.is_main_process:  # not again in every job a cluster executor starts

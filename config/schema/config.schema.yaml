@@ -2,8 +2,8 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: Configuration of the extrusion study (SI units). Presets overlay config/config.yaml.
 type: object
 additionalProperties: false
-required: [study, cases, sweeps, formulation, materials, contact, cohesion, reductions, geometry,
-           feed, simulation, steady_state, section, structure, properties, limits, figures]
+required: [study, cases, sweeps, formulation, materials, contact, cohesion, cohesion_criterion,
+           reductions, geometry, feed, simulation, steady_state, section, structure, properties, limits, figures]
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
   nonnegative: {type: number, minimum: 0}
@@ -117,6 +117,17 @@ properties:
     minProperties: 1
     propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
     additionalProperties: {$ref: "#/$defs/ced_pairs"}
+  cohesion_criterion:
+    description: the requirement every cohesion set meets (simulate/cohesion_criterion.py)
+    type: object
+    additionalProperties: false
+    required: [safety_factor, coordination_number, hanging_length,
+               max_resting_overlap_over_radius]
+    properties:
+      safety_factor: {type: number, minimum: 1, maximum: 100}
+      coordination_number: {type: number, minimum: 1, maximum: 12}
+      hanging_length: {type: number, exclusiveMinimum: 0, maximum: 1.0}
+      max_resting_overlap_over_radius: {type: number, exclusiveMinimum: 0, maximum: 0.5}
   reductions:
     type: object
     additionalProperties: false
