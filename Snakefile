@@ -2,7 +2,9 @@
 #
 # Stages: geometry -> case matrix -> deck -> simulate (LIGGGHTS) -> section ->
 # properties and structure -> figures. Run `snakemake --cores 2` for the default
-# study; presets: `--configfile config/smoke.yaml` or `config/paper.yaml`.
+# study (rule all), then `snakemake --cores 2 speed` for the cases of
+# study.speed_cases (the default's case E) and the figures comparing them;
+# presets: `--configfile config/smoke.yaml` or `config/paper.yaml`.
 
 from snakemake.utils import min_version
 
@@ -24,6 +26,7 @@ include: "rules/figures.smk"
 # Quick bookkeeping rules run beside snakemake, not as cluster jobs.
 localrules:
     all,
+    speed,
     case_matrix,
     deck,
     properties_table,
@@ -36,6 +39,15 @@ rule all:
     input:
         f"{RESULTS}/cases.tsv",
         f"{RESULTS}/properties.tsv",
-        expand(f"{RESULTS}/sim/{{case}}/run.json", case=CASE_NAMES),
-        expand(f"{RESULTS}/structure/{{case}}.json", case=CASE_NAMES),
+        expand(f"{RESULTS}/sim/{{case}}/run.json", case=ALL_CASE_NAMES),
+        expand(f"{RESULTS}/structure/{{case}}.json", case=ALL_CASE_NAMES),
         FIGURE_TARGETS,
+
+
+rule speed:
+    """The cases of study.speed_cases and the figures comparing them, beside rule all's."""
+    input:
+        expand(f"{RESULTS}/sim/{{case}}/run.json", case=TARGETS["speed"]["cases"]),
+        expand(f"{RESULTS}/structure/{{case}}.json", case=TARGETS["speed"]["cases"]),
+        expand(f"{RESULTS}/properties/{{case}}.json", case=TARGETS["speed"]["cases"]),
+        SPEED_FIGURE_TARGETS,

@@ -15,6 +15,11 @@ study:
     revolutions.
   # Seed of every random choice (insertion); same config and rank count, same result.
   seed: 20261214
+  # Cases that leave rule all for the second command, `snakemake --cores 2 speed`, with
+  # every figure that compares one of them (Figs. 6-7). Case E (50 rpm) needs ten times
+  # the steps of a 500 rpm case for the same revolutions: alone it takes longer than the
+  # four other cases together, so the laptop study's first command runs A-D.
+  speed_cases: [E]
 
 cases: config/cases.tsv
 # Optional sweeps: each adds cases derived from a base case with one parameter

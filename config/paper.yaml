@@ -7,6 +7,7 @@ study:
   preset: paper
   description: The study's scale (~2e5 particles, E/1000, dt = 0.2 Rayleigh time).
   seed: 20261214
+  speed_cases: []  # rule all runs every case
 
 reductions:
   stiffness_divisor: 1000.0  # the study's factor

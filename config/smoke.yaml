@@ -7,6 +7,7 @@ study:
   preset: smoke
   description: Smallest end-to-end run; tiny tip section of the screws, very short time.
   seed: 20261214
+  speed_cases: []  # rule all runs every case
 
 reductions:
   stiffness_divisor: 1.0e+6

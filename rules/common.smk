@@ -10,6 +10,7 @@ from cathode_dem.config import (
     section_end_margin,
     validate,
 )
+from cathode_dem.figures.targets import target_split
 from cathode_dem.io import DamagedFileError
 from cathode_dem.simulate import cohesion_criterion
 from cathode_dem.simulate.runplan import PLAN_CONFIG_KEYS, cluster_request
@@ -20,6 +21,10 @@ try:
     # relative paths in the config are relative to the working directory, as in the rules
     CASES = validate(config, root=Path.cwd())
     cohesion_criterion.check(config)
+    # rule all and rule speed: which cases and figures each makes
+    TARGETS = target_split(
+        config["study"]["speed_cases"], [c["case"] for c in CASES], config["figures"]
+    )
     PREDICTIONS = budget.check(config, CASES, root=Path.cwd())
 except (ConfigError, cohesion_criterion.CohesionCriterionError) as err:
     sys.stderr.write(f"Configuration error: {err}\n")
@@ -29,6 +34,8 @@ if workflow.is_main_process:  # not again in every job a cluster executor starts
 
 CASE_NAMES = [c["case"] for c in CASES]
 CASE_BY_NAME = {c["case"]: c for c in CASES}
+ALL_CASE_NAMES = TARGETS["all"]["cases"]
+ALL_CASES = [CASE_BY_NAME[name] for name in ALL_CASE_NAMES]
 STUDY = config["study"]["name"]
 RESULTS = f"results/{STUDY}"
 LOGS = f"{RESULTS}/logs"

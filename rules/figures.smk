@@ -19,9 +19,12 @@ PLOT_STYLE = f"{workflow.basedir}/resources/plot_style.mplstyle"
 plot_code = lambda module: figure_targets.plot_code(FIGURE_CODE, PLOT_STYLE, module)
 FIG_CASES = figure_targets.figure_case_lists(config["figures"], CASE_BY_NAME)
 SWEEPS = figure_targets.sweep_groups(CASES)
-# Every figure, movie and table target (inputs of rule all).
+# The figure, movie and table targets of rule all, and of rule speed (study.speed_cases).
 FIGURE_TARGETS = figure_targets.figure_targets(
-    RESULTS, CASE_NAMES, SWEEPS, config["figures"]["movies"]
+    RESULTS, TARGETS["all"], SWEEPS, config["figures"]["movies"], tables=True
+)
+SPEED_FIGURE_TARGETS = figure_targets.figure_targets(
+    RESULTS, TARGETS["speed"], SWEEPS, config["figures"]["movies"], tables=False
 )
 
 
@@ -260,7 +263,7 @@ rule properties_summary:
     conda:
         ENV
     params:
-        cases=CASES,
+        cases=ALL_CASES,
     script:
         "../workflow/scripts/summary_table.py"
 
@@ -268,7 +271,7 @@ rule properties_summary:
 rule run_summary:
     """Run metadata of every case: preset, stop reason, particle counts, reductions."""
     input:
-        runs=expand(f"{RESULTS}/sim/{{case}}/run.json", case=CASE_NAMES),
+        runs=expand(f"{RESULTS}/sim/{{case}}/run.json", case=ALL_CASE_NAMES),
         code=plot_code("tables"),
     output:
         tsv=f"{RESULTS}/tables/runs.tsv",
@@ -284,7 +287,7 @@ rule run_summary:
     conda:
         ENV
     params:
-        cases=CASES,
+        cases=ALL_CASES,
         study=config["study"],
     script:
         "../workflow/scripts/summary_table.py"

@@ -24,9 +24,9 @@ rule properties:
 
 
 rule properties_table:
-    """All cases' properties in one table."""
+    """The properties of rule all's cases in one table."""
     input:
-        properties=expand(f"{RESULTS}/properties/{{case}}.json", case=CASE_NAMES),
+        properties=expand(f"{RESULTS}/properties/{{case}}.json", case=ALL_CASE_NAMES),
     output:
         table=f"{RESULTS}/properties.tsv",
     log:
@@ -34,7 +34,7 @@ rule properties_table:
     conda:
         ENV
     params:
-        cases=CASE_NAMES,
+        cases=ALL_CASE_NAMES,
     script:
         "../workflow/scripts/properties_table.py"
 

@@ -57,12 +57,15 @@ properties:
   study:
     type: object
     additionalProperties: false
-    required: [name, preset, seed]
+    required: [name, preset, seed, speed_cases]
     properties:
       name: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"}
       preset: {type: string, enum: [default, smoke, paper, custom]}
       description: {type: string}
       seed: {type: integer, minimum: 1}
+      speed_cases:
+        description: cases made by the target speed instead of rule all
+        $ref: "#/$defs/case_list"
   cases: {type: string}
   sweeps:
     type: array

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cathode_dem.config import validate
+from cathode_dem.config import ConfigError, validate
 from cathode_dem.figures import (
     case_styles,
     fig3_mixing,
@@ -238,12 +238,35 @@ def test_figure_targets_and_sweeps(default_config):
     sweeps = targets.sweep_groups(cases)
     assert [c["case"] for c in sweeps[("C", "rpm")]] == ["C", "C_rpm100"]
     names = [c["case"] for c in cases]
-    out = targets.figure_targets("results/x", names, sweeps, movies=False)
+    every = targets.target_split([], names, default_config["figures"])
+    assert every["all"] == {"cases": names, "figures": list(FIGURE_NAMES)}
+    assert every["speed"] == {"cases": [], "figures": []}
+    out = targets.figure_targets("results/x", every["all"], sweeps, movies=False, tables=True)
     assert "results/x/figures/sweep_C_rpm.png" in out
     assert {f"results/x/figures/{f}.pdf" for f in FIGURE_NAMES} <= set(out)
+    assert "results/x/tables/properties.md" in out
     assert not any(t.endswith(".gif") for t in out)
-    with_movies = targets.figure_targets("results/x", names, {}, movies=True)
+    with_movies = targets.figure_targets("results/x", every["all"], {}, movies=True, tables=True)
     assert {f"results/x/movies/{n}_{m}.gif" for n in names for m in MOVIES} <= set(with_movies)
+
+
+def test_speed_cases_leave_rule_all_with_the_figures_that_compare_them(default_config):
+    """The default: A-D and Figs. 2-5 in rule all; E, Figs. 6-7 and E's movies in speed."""
+    names = [c["case"] for c in validate(default_config)]
+    split = targets.target_split(["E"], names, default_config["figures"])
+    assert split["all"]["cases"] == ["A", "B", "C", "D"]
+    assert split["speed"]["cases"] == ["E"]
+    assert split["speed"]["figures"] == ["fig6_speed", "fig7_coordination"]
+    assert split["all"]["figures"] == [
+        f for f in FIGURE_NAMES if f not in ("fig6_speed", "fig7_coordination")
+    ]
+    speed = targets.figure_targets("results/x", split["speed"], {}, movies=True, tables=False)
+    assert sorted(speed) == sorted(
+        [f"results/x/figures/{f}.{e}" for f in split["speed"]["figures"] for e in ("pdf", "png")]
+        + [f"results/x/movies/E_{m}.gif" for m in MOVIES]
+    )
+    with pytest.raises(ConfigError, match=r"study.speed_cases = 'F': not a case; cases are A"):
+        targets.target_split(["F"], names, default_config["figures"])
 
 
 def test_figure_case_lists_are_the_configured_cases_in_order(default_config):

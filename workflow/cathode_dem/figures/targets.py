@@ -6,6 +6,7 @@ import ast
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
+from cathode_dem.config import ConfigError
 from cathode_dem.vocabulary import FIGURE_NAMES, MOVIES
 
 #: The package whose modules draw the figures (``cathode_dem.figures``).
@@ -77,16 +78,55 @@ def sweep_groups(cases: Sequence[dict]) -> dict[tuple[str, str], list[dict]]:
     return out
 
 
+def target_split(
+    speed_cases: Sequence[str], case_names: Sequence[str], figures: dict
+) -> dict[str, dict[str, list[str]]]:
+    """The cases and figures of rule all and of rule speed.
+
+    ``speed_cases`` (``study.speed_cases``) leave rule all for the target ``speed``,
+    with every figure that compares one of them (``config["figures"]``); the rest of
+    the case matrix and the other figures stay in rule all. Raises ConfigError for a
+    name that is not a case.
+    """
+    for name in speed_cases:
+        if name not in case_names:
+            raise ConfigError(
+                f"study.speed_cases = {name!r}: not a case; cases are {', '.join(case_names)}"
+            )
+    speed_figures = [
+        fig
+        for fig, names in figures.items()
+        if isinstance(names, list) and any(n in speed_cases for n in names)
+    ]
+    return {
+        "all": {
+            "cases": [c for c in case_names if c not in speed_cases],
+            "figures": [f for f in FIGURE_NAMES if f not in speed_figures],
+        },
+        "speed": {
+            "cases": [c for c in case_names if c in speed_cases],
+            "figures": [f for f in FIGURE_NAMES if f in speed_figures],
+        },
+    }
+
+
 def figure_targets(
     results: str,
-    case_names: Sequence[str],
+    part: dict[str, list[str]],
     sweeps: dict[tuple[str, str], list[dict]],
     movies: bool,
+    tables: bool,
 ) -> list[str]:
-    """All figures (PDF and PNG), sweep trends, summary tables and, if ``movies``, the GIFs."""
-    names = [*FIGURE_NAMES, *(f"sweep_{b}_{p}" for b, p in sweeps)]
+    """The figures (PDF and PNG) and, if ``movies``, the GIFs of one part of ``target_split``.
+
+    With ``tables``, also the sweep trends and the summary tables (those of rule all).
+    """
+    names = [*part["figures"], *(f"sweep_{b}_{p}" for b, p in sweeps if tables)]
     targets = [f"{results}/figures/{n}.{ext}" for n in names for ext in ("pdf", "png")]
-    targets += [f"{results}/tables/{t}" for t in ("properties.md", "properties.tex", "runs.md")]
+    if tables:
+        targets += [
+            f"{results}/tables/{t}" for t in ("properties.md", "properties.tex", "runs.md")
+        ]
     if movies:
-        targets += [f"{results}/movies/{c}_{m}.gif" for c in case_names for m in MOVIES]
+        targets += [f"{results}/movies/{c}_{m}.gif" for c in part["cases"] for m in MOVIES]
     return targets
