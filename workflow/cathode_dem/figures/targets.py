@@ -124,9 +124,7 @@ def figure_targets(
     names = [*part["figures"], *(f"sweep_{b}_{p}" for b, p in sweeps if tables)]
     targets = [f"{results}/figures/{n}.{ext}" for n in names for ext in ("pdf", "png")]
     if tables:
-        targets += [
-            f"{results}/tables/{t}" for t in ("properties.md", "properties.tex", "runs.md")
-        ]
+        targets += [f"{results}/tables/{t}" for t in ("properties.md", "properties.tex", "runs.md")]
     if movies:
         targets += [f"{results}/movies/{c}_{m}.gif" for c in part["cases"] for m in MOVIES]
     return targets
