@@ -24,6 +24,7 @@ it lets go of the work folder's lock.
 from __future__ import annotations
 
 import logging
+import math
 import os
 import shutil
 import signal
@@ -369,14 +370,13 @@ class CaseRun:
     def _report(self, progress: dict, metrics: dict) -> None:
         segs = progress["segments"]
         last = segs[-1]
-        wall = sum(s["wall_time"] for s in segs)
-        rate = sum(s["particle_steps"] for s in segs) / wall if wall > 0 else 0.0
-        left = (self.plan["max_segments"] - len(segs)) * wall / len(segs)
+        left = seconds_left(segs, self.plan)
         flow = metrics.get("outlet_mass_flow")
         flow_text = f"{flow:.3e} kg/s" if flow is not None else "n/a (window not full)"
         log.info(
             "segment %d/%d  t=%.4g s  %.2f rev  step %d  particles inside %d  fill %.3f  "
-            "outlet flow %s  %.3g particle-steps/s  at most %.0f s left",
+            "outlet flow %s  %.3g particle-steps/s  ~%s more to the %g-revolution limit at "
+            "this particle count and rate",
             last["index"] + 1,
             self.plan["max_segments"],
             runplan.simulated_time(self.plan, last["step_end"]),
@@ -385,6 +385,30 @@ class CaseRun:
             last["atoms"],
             last["fill_fraction"],
             flow_text,
-            rate,
-            left,
+            left["rate"],
+            _duration(left["seconds"]),
+            self.plan["max_revolutions"],
         )
+
+
+def seconds_left(segments: list[dict], plan: dict, recent: int = 3) -> dict:
+    """Wall time the run still needs to its revolution limit, estimated from where it is now.
+
+    The remaining segments' steps times the particles inside now, at the throughput
+    (particle-steps per wall second) of the last ``recent`` segments. Not a bound: the
+    steady-state stop may end the run sooner, and a filling extruder gains particles.
+    """
+    last = segments[-recent:]
+    wall = sum(s["wall_time"] for s in last)
+    rate = sum(s["particle_steps"] for s in last) / wall if wall > 0 else 0.0
+    steps = (plan["max_segments"] - len(segments)) * plan["segment_steps"]
+    seconds = steps * segments[-1]["atoms"] / rate if rate > 0 else float("nan")
+    return {"seconds": seconds, "rate": rate}
+
+
+def _duration(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "unknown time"
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    return f"{seconds / 60:.0f} min" if seconds < 7200 else f"{seconds / 3600:.1f} h"
