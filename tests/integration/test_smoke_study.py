@@ -62,6 +62,13 @@ def test_run_record_is_complete_and_physical(smoke_study, case):
     # LIGGGHTS's own check/timestep/gran agrees with the plan's Rayleigh time
     assert run["liggghts_timestep_check"]["dt_over_rayleigh_max"] == pytest.approx(0.2, rel=0.02)
     assert run["particle_steps_per_second"] > 0
+    # predicted against measured, for the revolutions the run made
+    cost = run["cost"]
+    assert cost["measured"]["wall_time"] == pytest.approx(run["wall_time"])
+    assert cost["measured"]["particles"] == max(s["atoms"] for s in run["series"])
+    assert cost["revolutions"] == pytest.approx(run["screw_revolutions"])
+    ratio = cost["measured_over_predicted"]["wall_time"]
+    assert ratio == pytest.approx(cost["measured"]["wall_time"] / cost["predicted"]["wall_time"])
     assert run["reductions"]["stiffness_divisor"] == 1e6
     assert "LIGGGHTS" in run["software"]["liggghts"]
     for value in _finite_numbers(run):

@@ -138,6 +138,28 @@ def test_prediction_lines_name_every_quantity(default_config):
             assert word in line, line
     # the default's case E: 50 rpm, ten times the steps of C for the same revolutions
     assert predictions[4]["steps"] == pytest.approx(10 * predictions[2]["steps"], rel=1e-3)
+    # the flood feed's layer in the throat is counted: measured ~36 000 particles in case
+    # C (docs/model.md), beside ~47 000 in the modelled free volume
+    parts = predictions[2]["particles_by_part"]
+    assert 3.0e4 < parts["feed_layer"] < 4.5e4
+    assert predictions[2]["particles"] == pytest.approx(sum(parts.values()))
+    assert "feed layer" in lines[2]
+
+
+def test_a_target_takes_its_longest_cases_first_onto_the_cores():
+    from cathode_dem import budget
+
+    preds = [
+        {"case": c, "hours": h, "mpi_ranks": 1} for c, h in zip("ABCDE", (1, 1, 1, 1, 10))
+    ]
+    assert budget.target_hours(preds, list("ABCD"), cores=2) == pytest.approx(2.0)
+    assert budget.target_hours(preds, list("ABCDE"), cores=2) == pytest.approx(10.0)
+    assert budget.target_hours(preds, list("AB"), cores=1) == pytest.approx(2.0)
+    # a two-rank case takes both cores of a two-core machine for its hours
+    preds[0]["mpi_ranks"] = 2
+    assert budget.target_hours(preds, ["A", "B", "C"], cores=2) == pytest.approx(2.0)
+    preds[0]["hours"] = 3.0
+    assert budget.target_hours(preds, ["A", "B"], cores=2) == pytest.approx(4.0)
 
 
 def test_dry_run_prints_the_predicted_cost_of_every_case():
@@ -157,6 +179,8 @@ def test_dry_run_prints_the_predicted_cost_of_every_case():
             line.startswith(f"case {case} ") and "particle-steps" in line
             for line in output.splitlines()
         ), output[-3000:]
+    # each target's predicted total: rule all runs A-D, the target speed E
+    assert "target all (A, B, C, D): ~" in output and "target speed (E): ~" in output
     assert time.monotonic() - started < 60
 
 

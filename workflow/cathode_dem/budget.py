@@ -164,6 +164,7 @@ def predict(config: dict, cases: list[dict], root: Path = ROOT) -> list[dict]:
                 "mpi_ranks": plan["mpi_ranks"],
                 "steps": cost["steps"],
                 "particles": cost["particles"],
+                "particles_by_part": cost["particles_by_part"],
                 "particle_steps": cost["particle_steps"],
                 "hours": cost["seconds"] / 3600.0,
                 "particle_steps_per_second": cost["particle_steps_per_second"],
@@ -275,9 +276,11 @@ def _duration(hours: float) -> str:
 
 def describe(p: dict) -> str:
     """One line: the case's predicted cost, overlap and travel per step."""
+    parts = ", ".join(f"{k.replace('_', ' ')} {v:.2g}" for k, v in p["particles_by_part"].items())
     return (
         f"case {p['case']} ({p['rpm']:g} rpm): {p['steps']:.3g} steps x "
-        f"{p['particles']:.3g} particles at fill = {p['particle_steps']:.3g} particle-steps "
+        f"{p['particles']:.3g} particles at fill ({parts}) = "
+        f"{p['particle_steps']:.3g} particle-steps "
         f"(~{_duration(p['hours'])} on {p['mpi_ranks']} rank(s) at "
         f"{p['particle_steps_per_second']:.2g} per core-second), "
         f"{p['simulate_memory_mb']:.0f} MB; "
@@ -288,8 +291,32 @@ def describe(p: dict) -> str:
     )
 
 
-def report(config: dict, predictions: list[dict]) -> str:
-    """What snakemake prints at start-up: the ceilings in force and one line per case."""
+def target_hours(predictions: list[dict], cases: list[str], cores: int) -> float:
+    """Predicted wall hours of a target's cases on ``cores`` cores.
+
+    Longest-first onto the cores (each case on its ranks' cores), as snakemake runs
+    independent jobs: the latest finishing core sets the time.
+    """
+    by_case = {p["case"]: p for p in predictions}
+    loads = [0.0] * max(1, cores)
+    for p in sorted((by_case[c] for c in cases), key=lambda p: -p["hours"]):
+        loads.sort()
+        width = min(p["mpi_ranks"], len(loads))  # the case's ranks start together
+        end = loads[width - 1] + p["hours"]
+        loads[:width] = [end] * width
+    return max(loads)
+
+
+def report(
+    config: dict,
+    predictions: list[dict],
+    targets: dict[str, dict[str, list[str]]] | None = None,
+    cores: int = 1,
+) -> str:
+    """What snakemake prints at start-up: the ceilings, one line per case, each target's total.
+
+    ``targets``: the cases of rule all and rule speed (``figures.targets.target_split``).
+    """
     limits = config["limits"]
     machine = limits["machine"]
     ceilings = ", ".join(f"{k} {v:g}" for k, v in limits[machine].items())
@@ -299,4 +326,12 @@ def report(config: dict, predictions: list[dict]) -> str:
         f"overlap {limits['max_overlap_over_radius']:g} R*, travel "
         f"{limits['max_travel_over_skin']:g} skin):"
     )
-    return "\n".join([head, *(describe(p) for p in predictions)]) + "\n"
+    lines = [head, *(describe(p) for p in predictions)]
+    for name, part in (targets or {}).items():
+        if part["cases"]:
+            hours = target_hours(predictions, part["cases"], cores)
+            lines.append(
+                f"target {name} ({', '.join(part['cases'])}): ~{_duration(hours)} of simulation "
+                f"on {cores} core(s) at most (the steady-state stop may end cases sooner)"
+            )
+    return "\n".join(lines) + "\n"

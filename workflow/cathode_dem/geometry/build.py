@@ -164,6 +164,8 @@ def scaled_extruder(
             "screw_volume": screw_volume,
             "screw_volume_in_throat": screw_volume_total - screw_volume,
             "filament_volume": math.pi * r_out**2 * filament_length,
+            # the throat's horizontal section (m^2): where the flood feed's pile lies
+            "throat_area": abs(volume("throat")) / d.p["throat_height"],
         },
         "triangles": triangles,
     }

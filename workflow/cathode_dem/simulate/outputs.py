@@ -52,6 +52,39 @@ def mean_overlap(snap: dict) -> dict:
     }
 
 
+def predicted_and_measured(plan: dict, segs: list[dict]) -> dict:
+    """The cost ``snakemake -n`` predicted (runplan.estimate_cost) beside the measured one.
+
+    The prediction is for the revolutions the run made (it stops when stationary), so
+    ``measured_over_predicted`` compares like with like.
+    """
+    cost = runplan.estimate_cost(plan)
+    revolutions = runplan.revolutions(plan, segs[-1]["step_end"])
+    share = revolutions / plan["max_revolutions"]
+    wall = sum(s["wall_time"] for s in segs)
+    particle_steps = sum(s["particle_steps"] for s in segs)
+    return {
+        "predicted": {
+            "particles": cost["particles"],
+            "particles_by_part": cost["particles_by_part"],
+            "particle_steps": cost["particle_steps"] * share,
+            "wall_time": cost["seconds"] * share,
+            "particle_steps_per_second": cost["particle_steps_per_second"],
+        },
+        "measured": {
+            "particles": max(s["atoms"] for s in segs),
+            "particle_steps": particle_steps,
+            "wall_time": wall,
+            "particle_steps_per_second": particle_steps / wall if wall > 0 else None,
+        },
+        "measured_over_predicted": {
+            "particles": max(s["atoms"] for s in segs) / cost["particles"],
+            "wall_time": wall / (cost["seconds"] * share) if share > 0 else None,
+        },
+        "revolutions": revolutions,
+    }
+
+
 def collect_snapshots(workdir: Path, progress: dict, plan: dict) -> list[dict]:
     """The configured subset of segment dumps (always the last) as snapshot dicts."""
     segs = progress["segments"]
@@ -163,6 +196,7 @@ def write_case_outputs(
             "skin_over_travel_min": min(s["timestep_check"]["skin_over_travel_min"] for s in segs),
         },
         "mpi_ranks": plan["mpi_ranks"],
+        "cost": predicted_and_measured(plan, segs),
         "reductions": reductions,
         "software": software_versions(workdir),
         "series": [

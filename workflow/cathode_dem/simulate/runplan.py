@@ -194,6 +194,10 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "max_revolutions": sim_cfg["max_revolutions"],
         "feed_packing_fraction": feed_cfg["packing_fraction"],
         "free_volume": geometry["volumes"]["free_volume"],
+        "feed_layer_volume": feed_layer_volume(
+            feed_cfg["mode"], geometry, max(f["block"][5] for f in feed.values())
+        ),
+        "filament_volume": geometry["volumes"]["filament_volume"],
         # the modelled free volume (barrel and die less the screws) lies between these planes
         "fill_region": {
             "zlo": geometry["scaled"]["z_outlet"],
@@ -332,27 +336,55 @@ def feed_solid_rate(feed_cfg: dict, free_volume: float, capacity: float) -> floa
     return feed_cfg["packing_fraction"] * free_volume / feed_cfg["fill_time"]
 
 
-def estimate_cost(plan: dict, particle_steps_per_second: float = 2.0e6) -> dict:
+def feed_layer_volume(mode: str, geometry: dict, block_top: float) -> float:
+    """Volume of the flood feed's layer: the throat from its bottom to the inlet blocks' top.
+
+    A flood feed keeps that part of the throat full (the screws' cut-end cones stand in
+    it); a metered feed leaves no layer behind.
+    """
+    if mode != "flood":
+        return 0.0
+    volumes = geometry["volumes"]
+    height = block_top - geometry["scaled"]["z_throat_bottom"]
+    return max(0.0, volumes["throat_area"] * height - volumes["screw_volume_in_throat"])
+
+
+#: Single-core throughput of this contact model in a filled default extruder (~85 000
+#: particles, mesh walls): 1.2-1.4e6 particle-steps per second measured on this kind of
+#: machine with a second case on the other core (docs/model.md).
+PARTICLE_STEPS_PER_SECOND = 1.3e6
+
+
+def estimate_cost(plan: dict, particle_steps_per_second: float = PARTICLE_STEPS_PER_SECOND) -> dict:
     """Predicted cost of a case at its maximum length, and its cluster request.
 
-    The particle count is what the free volume holds at the feed packing; the
-    throughput is the measured single-core rate of this contact model, shared
-    by the ranks (scaling taken as 70 % efficient). Returns the particles at
-    fill, steps, particle-steps and predicted seconds, and the request: runtime
-    (minutes, with a margin) and memory (MB).
+    The particle count is what the modelled free volume, the flood feed's layer in the
+    throat and the filament tube hold at the feed packing; the throughput is the
+    measured single-core rate of this contact model, shared by the ranks (scaling
+    taken as 70 % efficient). Returns the particles (and their parts), steps,
+    particle-steps and predicted seconds, and the request: runtime (minutes, with a
+    margin) and memory (MB).
     """
     d = plan["materials"]["diameter"]
     phi = plan["formulation"]["am_volume_fraction"]
     mean_volume = 1.0 / (
         phi / (math.pi / 6 * d["AM"] ** 3) + (1 - phi) / (math.pi / 6 * d["BC"] ** 3)
     )
-    particles = plan["free_volume"] * plan["feed_packing_fraction"] / mean_volume
+    per_volume = plan["feed_packing_fraction"] / mean_volume
+    parts = {
+        "extruder": plan["free_volume"] * per_volume,
+        "feed_layer": plan["feed_layer_volume"] * per_volume,
+        "filament": plan["filament_volume"] * per_volume,
+    }
+    particles = sum(parts.values())
     steps = plan["max_segments"] * plan["segment_steps"]
     ranks = plan["mpi_ranks"]
     seconds = particles * steps / (particle_steps_per_second * (1 + 0.7 * (ranks - 1)))
     return {
         "particles": particles,
+        "particles_by_part": parts,
         "steps": steps,
+        "steps_per_revolution": next(iter(plan["screws"].values()))["period"] / plan["dt"],
         "particle_steps": particles * steps,
         "seconds": seconds,
         "particle_steps_per_second": particle_steps_per_second,
