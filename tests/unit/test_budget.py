@@ -149,9 +149,8 @@ def test_prediction_lines_name_every_quantity(default_config):
 def test_a_target_takes_its_longest_cases_first_onto_the_cores():
     from cathode_dem import budget
 
-    preds = [
-        {"case": c, "hours": h, "mpi_ranks": 1} for c, h in zip("ABCDE", (1, 1, 1, 1, 10))
-    ]
+    hours = dict(zip("ABCDE", (1, 1, 1, 1, 10), strict=True))
+    preds = [{"case": c, "hours": h, "mpi_ranks": 1} for c, h in hours.items()]
     assert budget.target_hours(preds, list("ABCD"), cores=2) == pytest.approx(2.0)
     assert budget.target_hours(preds, list("ABCDE"), cores=2) == pytest.approx(10.0)
     assert budget.target_hours(preds, list("AB"), cores=1) == pytest.approx(2.0)
