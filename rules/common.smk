@@ -10,7 +10,7 @@ from cathode_dem.config import (
     section_end_margin,
     validate,
 )
-from cathode_dem.figures.targets import target_split
+from cathode_dem.figures import targets as figure_targets
 from cathode_dem.io import DamagedFileError
 from cathode_dem.simulate import cohesion_criterion
 from cathode_dem.simulate.runplan import PLAN_CONFIG_KEYS, cluster_request
@@ -21,8 +21,8 @@ try:
     # relative paths in the config are relative to the working directory, as in the rules
     CASES = validate(config, root=Path.cwd())
     cohesion_criterion.check(config)
-    # rule all and rule speed: which cases and figures each makes
-    TARGETS = target_split(
+    # which cases and figures the targets all and speed make
+    TARGETS = figure_targets.target_split(
         config["study"]["speed_cases"], [c["case"] for c in CASES], config["figures"]
     )
     PREDICTIONS = budget.check(config, CASES, root=Path.cwd())

@@ -19,6 +19,8 @@ PLOT_STYLE = f"{workflow.basedir}/resources/plot_style.mplstyle"
 plot_code = lambda module: figure_targets.plot_code(FIGURE_CODE, PLOT_STYLE, module)
 FIG_CASES = figure_targets.figure_case_lists(config["figures"], CASE_BY_NAME)
 SWEEPS = figure_targets.sweep_groups(CASES)
+# the preset and its reductions, under every figure
+FOOTNOTE = figure_targets.figure_footnote(config["study"], config["reductions"])
 # The figure, movie and table targets of rule all, and of rule speed (study.speed_cases).
 FIGURE_TARGETS = figure_targets.figure_targets(
     RESULTS, TARGETS["all"], SWEEPS, config["figures"]["movies"], tables=True
@@ -50,6 +52,7 @@ rule fig2_geometry:
     resources:
         mem_mb=2000,
     params:
+        footnote=FOOTNOTE,
         am_diameter=config["materials"]["AM"]["diameter"],
         bc_diameter=config["materials"]["BC"]["diameter"],
     script:
@@ -84,6 +87,7 @@ rule fig3_mixing:
     resources:
         mem_mb=4000,
     params:
+        footnote=FOOTNOTE,
         cases=FIG_CASES["fig3_mixing"],
     script:
         "../workflow/scripts/fig3_mixing.py"
@@ -118,6 +122,7 @@ rule fig4_filling:
     resources:
         mem_mb=4000,
     params:
+        footnote=FOOTNOTE,
         cases=FIG_CASES["fig4_filling"],
         all_names=CASE_NAMES,
     script:
@@ -152,6 +157,7 @@ rule fig5_cohesion:
     resources:
         mem_mb=2000,
     params:
+        footnote=FOOTNOTE,
         cases=FIG_CASES["fig5_cohesion"],
         all_names=CASE_NAMES,
         title="Fig. 5: cohesion",
@@ -179,6 +185,7 @@ use rule fig5_cohesion as fig6_speed with:
     benchmark:
         f"{BENCH}/figures/fig6_speed.tsv"
     params:
+        footnote=FOOTNOTE,
         cases=FIG_CASES["fig6_speed"],
         all_names=CASE_NAMES,
         title="Fig. 6: screw speed",
@@ -207,6 +214,7 @@ rule fig7_coordination:
     conda:
         ENV
     params:
+        footnote=FOOTNOTE,
         cases=FIG_CASES["fig7_coordination"],
         all_names=CASE_NAMES,
     script:
@@ -239,6 +247,7 @@ rule sweep_trend:
     conda:
         ENV
     params:
+        footnote=FOOTNOTE,
         cases=lambda wc: SWEEPS[(wc.base, wc.parameter)],
     script:
         "../workflow/scripts/fig_sweep.py"

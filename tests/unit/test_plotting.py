@@ -303,3 +303,37 @@ def test_plot_code_lists_the_figure_modules_a_figure_is_drawn_with():
         "style",
     ]
     assert targets.plot_code(folder, "plot.mplstyle", "tables") == [f"{folder}/tables.py"]
+
+
+def test_every_figure_names_the_preset_and_its_reduction_below_it(
+    synthetic_study, tmp_path, default_config
+):
+    """The footnote states the preset and its stiffness reduction; the figure grows to hold it."""
+    from PIL import Image
+
+    study, cases = synthetic_study, configured(synthetic_study, "fig7_coordination")
+    props = files(study, "properties/{}.json", cases)
+    note = targets.figure_footnote(default_config["study"], default_config["reductions"])
+    assert note.startswith("Preset default (study default): Young's moduli / 1e+06")
+    assert "the study: / 1000" in note and "CED x 0.001, gravity x 0.001" in note
+    noted = tmp_path / "noted"
+    noted.mkdir()
+    fig = render_coordination_figure(
+        cases, props, noted / "f.pdf", noted / "f.png", list(study.cases), footnote=note
+    )
+    assert any(t.get_text() == note for t in fig.texts)
+    with Image.open(noted / "f.png") as b:
+        pixels = np.asarray(b.convert("L"))
+    # the note is inside the saved canvas, at its bottom, not cut off
+    assert pixels[-int(0.04 * len(pixels)) :].min() < 128
+    paper = targets.figure_footnote(
+        {"preset": "paper", "name": "paper"},
+        {
+            "stiffness_divisor": 1000.0,
+            "stiffness_contrast_cap": None,
+            "cohesion_exponent": 1.0,
+            "gravity_factor": 1.0,
+            "density_factor": 1.0,
+        },
+    )
+    assert "/ 1000 (the study's own reduction)" in paper and "at most" not in paper

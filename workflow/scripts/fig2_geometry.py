@@ -14,6 +14,7 @@ def main(smk):
         Path(smk.output.png),
         am_diameter=smk.params.am_diameter,
         bc_diameter=smk.params.bc_diameter,
+        footnote=smk.params.footnote,
     )
 
 

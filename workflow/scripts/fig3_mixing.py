@@ -12,6 +12,7 @@ def main(smk):
         smk.input.geometry,
         smk.output.pdf,
         smk.output.png,
+        footnote=smk.params.footnote,
     )
 
 

@@ -13,6 +13,7 @@ def main(smk):
         smk.output.pdf,
         smk.output.png,
         all_names=smk.params.all_names,
+        footnote=smk.params.footnote,
     )
 
 

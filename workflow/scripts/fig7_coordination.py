@@ -11,6 +11,7 @@ def main(smk):
         smk.output.pdf,
         smk.output.png,
         all_names=smk.params.all_names,
+        footnote=smk.params.footnote,
     )
 
 

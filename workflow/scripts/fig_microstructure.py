@@ -13,6 +13,7 @@ def main(smk):
         smk.output.png,
         all_names=smk.params.all_names,
         title=smk.params.title,
+        footnote=smk.params.footnote,
     )
 
 

@@ -12,6 +12,7 @@ def main(smk):
         smk.output.pdf,
         smk.output.png,
         base=smk.wildcards.base,
+        footnote=smk.params.footnote,
     )
 
 

@@ -117,7 +117,12 @@ def _table(ax: plt.Axes, geo: dict) -> None:
 
 
 def render_fig2_geometry(
-    geometry_dir: Path, pdf: Path, png: Path, am_diameter: float, bc_diameter: float
+    geometry_dir: Path,
+    pdf: Path,
+    png: Path,
+    am_diameter: float,
+    bc_diameter: float,
+    footnote: str | None = None,
 ) -> plt.Figure:
     """Fig. 2 from geometry.json and the STL meshes in ``geometry_dir``, saved as PDF and PNG.
 
@@ -188,5 +193,5 @@ def render_fig2_geometry(
     ax_t = fig.add_subplot(grid[0, 2])
     _table(ax_t, geo)
     ax_t.set_title("(c) Scaled dimensions", loc="left")
-    save_figure(fig, pdf, png)
+    save_figure(fig, pdf, png, footnote=footnote)
     return fig

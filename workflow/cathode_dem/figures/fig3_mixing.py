@@ -34,6 +34,7 @@ def render_mixing_figure(
     geometry_json: PathLike,
     pdf: PathLike,
     png: PathLike,
+    footnote: str | None = None,
 ) -> plt.Figure:
     """One column per case: the extruder contents above, their partial RDFs below.
 
@@ -99,5 +100,5 @@ def render_mixing_figure(
     for ax in rdf_axes:
         ax.set_ylim(0, ymax)
     fig.legend(handles=panels.type_legend_handles(), loc="outside upper center", ncols=2)
-    save_figure(fig, Path(pdf), Path(png))
+    save_figure(fig, Path(pdf), Path(png), footnote=footnote)
     return fig

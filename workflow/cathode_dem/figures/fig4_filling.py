@@ -39,6 +39,7 @@ def render_filling_figure(
     png: PathLike,
     all_names: Sequence[str] = (),
     n_views: int = 4,
+    footnote: str | None = None,
 ) -> plt.Figure:
     """Rows of 3D views (one row per case) and, at the right, fill fraction against time.
 
@@ -129,5 +130,5 @@ def render_filling_figure(
     curve_ax.legend(title="case", loc="upper left")
     panels.panel_letter(curve_ax, next(letters))
     fig.legend(handles=panels.type_legend_handles(), loc="outside upper center", ncols=2)
-    save_figure(fig, Path(pdf), Path(png))
+    save_figure(fig, Path(pdf), Path(png), footnote=footnote)
     return fig

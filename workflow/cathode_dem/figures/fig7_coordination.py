@@ -33,6 +33,7 @@ def render_coordination_figure(
     pdf: PathLike,
     png: PathLike,
     all_names: Sequence[str] = (),
+    footnote: str | None = None,
 ) -> plt.Figure:
     """Grouped bars of the BC-BC coordination-number distribution, dashed lines at the means.
 
@@ -78,5 +79,5 @@ def render_coordination_figure(
     ax.xaxis.get_major_locator().set_params(integer=True)
     ax.set_ylim(bottom=0)
     fig.legend(loc="outside upper center", ncols=1)
-    save_figure(fig, Path(pdf), Path(png))
+    save_figure(fig, Path(pdf), Path(png), footnote=footnote)
     return fig

@@ -40,6 +40,7 @@ def render_microstructure_figure(
     png: PathLike,
     all_names: Sequence[str] = (),
     title: str = "filament microstructure",
+    footnote: str | None = None,
 ) -> plt.Figure:
     """3D views of the sections (one row per case) and a 2 x 2 block of property bars.
 
@@ -98,5 +99,5 @@ def render_microstructure_figure(
         panels.bar_panel(ax, labels, values, colours, label, log=log)
         panels.panel_letter(ax, next(letters))
     fig.legend(handles=panels.type_legend_handles(), loc="outside upper left", ncols=2)
-    save_figure(fig, Path(pdf), Path(png))
+    save_figure(fig, Path(pdf), Path(png), footnote=footnote)
     return fig

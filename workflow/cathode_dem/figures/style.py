@@ -27,10 +27,21 @@ def use_style(style_file: str | os.PathLike[str] | None = None) -> None:
 
 
 def save_figure(
-    fig: plt.Figure, pdf_path: str | os.PathLike[str], png_path: str | os.PathLike[str]
+    fig: plt.Figure,
+    pdf_path: str | os.PathLike[str],
+    png_path: str | os.PathLike[str],
+    footnote: str | None = None,
 ) -> None:
-    """Save ``fig`` as vector PDF and 300 dpi PNG, each written atomically, then close it."""
+    """Save ``fig`` as vector PDF and 300 dpi PNG, each written atomically, then close it.
+
+    ``footnote`` (the preset and its reductions) is set in small type below the figure,
+    which grows to hold it.
+    """
+    extra = {}
+    if footnote:
+        fig.text(0.01, 0.0, footnote, ha="left", va="top", fontsize=5, wrap=True)
+        extra = {"bbox_inches": "tight", "pad_inches": 0.03}
     for path, fmt in ((pdf_path, "pdf"), (png_path, "png")):
         with atomic_path(path) as tmp:
-            fig.savefig(tmp, format=fmt, dpi=300)
+            fig.savefig(tmp, format=fmt, dpi=300, **extra)
     plt.close(fig)

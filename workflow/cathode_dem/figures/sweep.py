@@ -39,6 +39,7 @@ def render_sweep_figure(
     pdf: PathLike,
     png: PathLike,
     base: str | None = None,
+    footnote: str | None = None,
 ) -> plt.Figure:
     """2 x 3 panels, one property each, against ``parameter``; the base case is marked.
 
@@ -78,5 +79,5 @@ def render_sweep_figure(
     if base:
         axes.flat[0].legend(loc="best")
     fig.suptitle(f"Sweep of {parameter} from case {base}" if base else f"Sweep of {parameter}")
-    save_figure(fig, Path(pdf), Path(png))
+    save_figure(fig, Path(pdf), Path(png), footnote=footnote)
     return fig

@@ -78,6 +78,22 @@ def sweep_groups(cases: Sequence[dict]) -> dict[tuple[str, str], list[dict]]:
     return out
 
 
+def figure_footnote(study: dict, reductions: dict) -> str:
+    """The line under every figure: the preset and the reductions its numbers carry."""
+    divisor = reductions["stiffness_divisor"]
+    text = f"Preset {study['preset']} (study {study['name']}): Young's moduli / {divisor:g}"
+    text += " (the study's own reduction)" if divisor == 1000 else " (the study: / 1000)"
+    cap = reductions.get("stiffness_contrast_cap")
+    if cap:
+        text += f", AM and wall at most {cap:g}x BC"
+    text += (
+        f"; CED x {(1000.0 / divisor) ** reductions['cohesion_exponent']:g}, gravity x "
+        f"{reductions['gravity_factor']:g}, densities x {reductions['density_factor']:g}."
+        " What the reduction keeps of the study's comparisons: docs/model.md."
+    )
+    return text
+
+
 def target_split(
     speed_cases: Sequence[str], case_names: Sequence[str], figures: dict
 ) -> dict[str, dict[str, list[str]]]:
