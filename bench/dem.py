@@ -25,11 +25,11 @@ import tempfile
 from pathlib import Path
 
 import yaml
-from cathode_dem.config import validate
 from cathode_dem.geometry import build, lab
 from cathode_dem.io import read_json
 from cathode_dem.simulate import runcontrol, runplan
 from cathode_dem.simulate.deck import render_deck
+from cathode_dem.startup import validate
 from common import ROOT, liggghts_version, median, row, timed, write_result
 
 TARGET_OVERHEAD = 0.05

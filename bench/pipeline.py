@@ -48,10 +48,10 @@ def snakemake(workdir: Path, *args: str) -> subprocess.CompletedProcess:
 
 def fake_outputs(workdir: Path, config: dict) -> None:
     """Real geometry, case matrix, plans and decks; every other output empty; then --touch."""
-    from cathode_dem.config import validate
     from cathode_dem.io import read_json, write_json, write_text
     from cathode_dem.simulate.deck import render_deck
     from cathode_dem.simulate.runplan import build_plan
+    from cathode_dem.startup import validate
 
     snakemake(workdir, "results/default/geometry/geometry.json", "results/default/cases.tsv")
     results = workdir / "results/default"

@@ -4,15 +4,11 @@ import sys
 from pathlib import Path
 
 from cathode_dem import budget
-from cathode_dem.config import (
-    ConfigError,
-    mixing_cell_size,
-    section_end_margin,
-    validate,
-)
+from cathode_dem.config import ConfigError, mixing_cell_size, section_end_margin
 from cathode_dem.io import DamagedFileError
 from cathode_dem.simulate.runplan import PLAN_CONFIG_KEYS, cluster_request
 from cathode_dem.stage import describe_damage
+from cathode_dem.startup import validate
 from snakemake.exceptions import WorkflowError
 
 try:

@@ -20,12 +20,13 @@ from unittest import mock
 
 import numpy as np
 from cathode_dem import stage
-from cathode_dem.config import mixing_cell_size, section_end_margin, validate
+from cathode_dem.config import mixing_cell_size, section_end_margin
 from cathode_dem.geometry import build, lab
 from cathode_dem.io import write_json
 from cathode_dem.properties import structure
 from cathode_dem.simulate import runcontrol, runplan, snapshots, steady_state
 from cathode_dem.simulate.deck import SNAPSHOT_COLUMNS
+from cathode_dem.startup import validate
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = ROOT / "workflow" / "scripts"

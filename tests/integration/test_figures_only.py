@@ -12,12 +12,12 @@ import time
 from pathlib import Path
 
 import pytest
-from cathode_dem.config import validate
 from cathode_dem.figures import fig3_mixing, fig4_filling, microstructure, render3d, targets
 from cathode_dem.figures.fig3_mixing import render_mixing_figure
 from cathode_dem.figures.fig4_filling import render_filling_figure
 from cathode_dem.figures.fig7_coordination import render_coordination_figure
 from cathode_dem.figures.microstructure import render_microstructure_figure
+from cathode_dem.startup import validate
 from cathode_dem.vocabulary import FIGURE_NAMES
 from PIL import Image
 

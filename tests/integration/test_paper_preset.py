@@ -4,9 +4,9 @@ import os
 from pathlib import Path
 
 import pytest
-from cathode_dem.config import validate
 from cathode_dem.geometry import build, lab
 from cathode_dem.simulate import deck, runcontrol, runplan
+from cathode_dem.startup import validate
 
 from tests.conftest import ROOT, load_config
 

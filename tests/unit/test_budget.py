@@ -9,8 +9,9 @@ import time
 
 import pytest
 from cathode_dem import config as config_mod
-from cathode_dem.config import ConfigError, deep_merge, validate
+from cathode_dem.config import ConfigError, deep_merge
 from cathode_dem.simulate import runplan
+from cathode_dem.startup import validate
 
 from tests.conftest import ROOT
 

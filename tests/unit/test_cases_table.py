@@ -4,7 +4,8 @@ import copy
 
 import pytest
 from cathode_dem.cases.table import cases_tsv, read_cases
-from cathode_dem.config import ConfigError, validate
+from cathode_dem.config import ConfigError
+from cathode_dem.startup import validate
 
 from tests.conftest import ROOT
 

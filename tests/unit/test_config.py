@@ -5,7 +5,8 @@ import shutil
 import subprocess
 
 import pytest
-from cathode_dem.config import ConfigError, validate
+from cathode_dem.config import ConfigError
+from cathode_dem.startup import validate
 
 from tests.conftest import ROOT, load_config
 

@@ -4,8 +4,9 @@ import copy
 import re
 
 import pytest
-from cathode_dem.config import ConfigError, validate
+from cathode_dem.config import ConfigError
 from cathode_dem.simulate import deck, runplan
+from cathode_dem.startup import validate
 
 HOSTILE = ["C; rm -rf ~", "$(touch /tmp/x)", "`id`", "a\nshell echo owned", "../../etc", "C|cat"]
 TOKEN = re.compile(

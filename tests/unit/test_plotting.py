@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cathode_dem.config import validate
 from cathode_dem.figures import (
     case_styles,
     fig3_mixing,
@@ -33,6 +32,7 @@ from cathode_dem.figures.fig7_coordination import (
 from cathode_dem.figures.microstructure import render_microstructure_figure
 from cathode_dem.figures.style import TYPE_COLOURS
 from cathode_dem.figures.sweep import render_sweep_figure
+from cathode_dem.startup import validate
 from cathode_dem.vocabulary import FIGURE_NAMES, MOVIES, TYPE_NAMES
 
 from tests import figure_checks as fc

@@ -1,7 +1,7 @@
 """What every case will cost, and whether its numbers make sense, before any job runs.
 
 At start-up each case's run plan is built (``runplan.build_plan``) on the
-extruder's dimension model (:func:`dimension_model`, no meshes written). From
+extruder's dimension model (``geometry.build.dimension_model``, no files written). From
 the plan come the case's predicted cost (``runplan.estimate_cost``: steps,
 particles at fill, particle-steps, memory; :func:`property_grid`: the voxels
 of its property job) and its predicted overlaps (``groups``, recorded in the
@@ -19,8 +19,8 @@ import math
 from pathlib import Path
 
 from cathode_dem import config as config_mod
-from cathode_dem.config import ROOT, ConfigError, derived_error, short_value
-from cathode_dem.geometry import GeometryError, build
+from cathode_dem.config import ROOT, ConfigError, short_value
+from cathode_dem.geometry.build import dimension_model
 from cathode_dem.simulate import runplan
 
 #: Memory of the properties job per voxel of its grid: 909 MB maximum RSS for the
@@ -79,30 +79,6 @@ COSTS = (
     ("voxels", "voxels in the property grid", _VOXEL_KEYS, False),
     ("monte_carlo_points", "Monte Carlo points", ("properties.monte_carlo_points",), False),
 )
-
-
-def dimension_model(config: dict, root: Path = ROOT) -> dict:
-    """The scaled extruder as rule geometry records it in geometry.json, without writing it.
-
-    ``geometry.build.scaled_extruder``: the job's meshes and numbers, less the element
-    and clearance checks, which rule geometry still runs. A parameter that makes the
-    extruder impossible is a ConfigError naming the geometry keys the user set.
-    """
-    g = config["geometry"]
-    lab = config_mod.check_lab_parameters(config, root)
-    try:
-        return build.scaled_extruder(
-            lab,
-            g["outlet_diameter"],
-            g["keep_length_fraction"],
-            g["filament_length_diameters"],
-            g.get("resolution") or {},
-            g["min_clearance"],
-        ).geometry
-    except GeometryError as err:
-        raise derived_error(
-            config, ("geometry",), f"the scaled extruder cannot be built: {err}", root
-        ) from None
 
 
 def property_grid(config: dict) -> dict:

@@ -5,10 +5,11 @@ is allowed (``ConfigError``); the Snakefile turns it into a clean exit with no
 traceback. The JSON Schema (``config/schema/config.schema.yaml``) checks types,
 ranges and unknown keys; ``check_semantics`` checks what a schema cannot
 (fractions summing to 1, cross-references between sections, values derived from
-several keys, which name the keys the user changed: ``derived_error``);
-``check_lab_parameters`` the lab geometry file; ``cases.table.read_cases`` the
-case table. What each case will cost is checked from its run plan afterwards
-(``budget.check``).
+several keys, which name the keys the user changed: ``derived_error``).
+``startup.validate`` runs these with the checks of the stages' own inputs (the lab
+geometry file: ``geometry.lab.check_lab_parameters``; the case table:
+``cases.table.read_cases``). What each case will cost is checked from its run plan
+afterwards (``budget.check``). This module imports no stage: every stage may use it.
 """
 
 from __future__ import annotations
@@ -253,38 +254,6 @@ def check_figures(config: dict, case_names: list[str]) -> None:
                     f"figures.{fig} = {names!r}: case {name!r} is not in the case matrix "
                     f"({', '.join(case_names)})"
                 )
-
-
-def check_lab_parameters(config: dict, root: Path = ROOT) -> dict:
-    """The lab-scale extruder file (``geometry.lab_parameters``), checked as rule geometry
-    will check it, so a mistake in it stops the workflow at start-up; returns its values."""
-    from cathode_dem.geometry import GeometryError, lab  # lab imports this module
-
-    name = config["geometry"]["lab_parameters"]
-    where = f"geometry.lab_parameters = {name!r}"
-    path = Path(root) / name
-    if not path.is_file():
-        raise ConfigError(f"{where}: file not found")
-    try:
-        return lab.load_lab_parameters(path)
-    except GeometryError as err:
-        raise ConfigError(f"{where}: {err}") from None
-
-
-def validate(config: dict, root: Path = ROOT) -> list[dict]:
-    """Validate everything; return the case list. Raises ConfigError.
-
-    The run plans of the cases are checked after this (``budget.check``): they need
-    the extruder's dimensions, and this needs nothing but the files.
-    """
-    validate_schema(config)
-    check_semantics(config, root)
-    check_lab_parameters(config, root)
-    from cathode_dem.cases.table import read_cases
-
-    cases = read_cases(Path(root) / config["cases"], config)
-    check_figures(config, [c["case"] for c in cases])
-    return cases
 
 
 def section_end_margin(config: dict) -> float:

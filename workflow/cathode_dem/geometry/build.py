@@ -1,8 +1,9 @@
 """Rule geometry's assembly: lab dimensions -> scaled, checked STL files + geometry.json.
 
 :func:`scaled_extruder` computes all of geometry.json but the mesh checks and writes
-nothing (the start-up budget reads it); :func:`build_geometry` checks every mesh and
-writes the STL files and geometry.json.
+nothing; :func:`dimension_model` is it for a config (what the start-up budget and the
+run plans read); :func:`build_geometry` checks every mesh and writes the STL files and
+geometry.json.
 """
 
 from __future__ import annotations
@@ -13,9 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
+from cathode_dem.config import ROOT, derived_error
 from cathode_dem.geometry import GeometryError, dimensions, meshes
 from cathode_dem.geometry.dimensions import TOP_CONE_HALF_ANGLE_DEG, Screw
-from cathode_dem.geometry.lab import validate_lab_parameters
+from cathode_dem.geometry.lab import check_lab_parameters, validate_lab_parameters
 from cathode_dem.geometry.meshcheck import (
     Mesh,
     MeshRules,
@@ -168,6 +170,31 @@ def scaled_extruder(
         "triangles": triangles,
     }
     return Extruder(geometry, texts, parsed, (left, right))
+
+
+def dimension_model(config: dict, root: Path = ROOT) -> dict:
+    """The scaled extruder of ``config`` as rule geometry records it in geometry.json,
+    without writing it.
+
+    :func:`scaled_extruder`: the job's meshes and numbers, less the element and
+    clearance checks, which rule geometry still runs. A parameter that makes the
+    extruder impossible is a ConfigError naming the geometry keys the user set.
+    """
+    g = config["geometry"]
+    lab = check_lab_parameters(config, root)
+    try:
+        return scaled_extruder(
+            lab,
+            g["outlet_diameter"],
+            g["keep_length_fraction"],
+            g["filament_length_diameters"],
+            g.get("resolution") or {},
+            g["min_clearance"],
+        ).geometry
+    except GeometryError as err:
+        raise derived_error(
+            config, ("geometry",), f"the scaled extruder cannot be built: {err}", root
+        ) from None
 
 
 def build_geometry(

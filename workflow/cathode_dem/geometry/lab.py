@@ -1,7 +1,8 @@
 """The lab-scale extruder parameters (YAML, SI units): read them and check every value.
 
 One GeometryError line names the first mistake, so a bad lab file stops the workflow
-at start-up (``config.check_lab_parameters``) as rule geometry would stop on it.
+at start-up (:func:`check_lab_parameters`, a ConfigError naming the config key) as
+rule geometry would stop on it.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from pathlib import Path
 
 import yaml
 
-from cathode_dem.config import yaml_text_hint
+from cathode_dem.config import ROOT, ConfigError, yaml_text_hint
 from cathode_dem.geometry import GeometryError
 
 #: Lab parameters that are lengths (m); all are multiplied by the scale factor.
@@ -105,3 +106,20 @@ def load_lab_parameters(path: Path) -> dict:
             f"expected a mapping of lab parameters (name: value), found {type(data).__name__}"
         )
     return validate_lab_parameters(data)
+
+
+def check_lab_parameters(config: dict, root: Path = ROOT) -> dict:
+    """The lab-scale extruder file (``geometry.lab_parameters``), checked as rule geometry
+    will check it, so a mistake in it stops the workflow at start-up; returns its values.
+
+    Raises ConfigError (one line, naming the config key and the file's mistake).
+    """
+    name = config["geometry"]["lab_parameters"]
+    where = f"geometry.lab_parameters = {name!r}"
+    path = Path(root) / name
+    if not path.is_file():
+        raise ConfigError(f"{where}: file not found")
+    try:
+        return load_lab_parameters(path)
+    except GeometryError as err:
+        raise ConfigError(f"{where}: {err}") from None

@@ -1,0 +1,31 @@
+"""The checks of everything the workflow reads, at start-up, before any job runs.
+
+:func:`validate` checks the configuration (``config``: schema, then the rules a schema
+cannot express), the lab geometry file (``geometry.lab.check_lab_parameters``), the
+case table (``cases.table.read_cases``) and the cases the figures name; rules/common.smk
+then checks each case's predicted cost (``budget.check``). Every mistake is one
+``ConfigError`` line naming the key, the value and what is allowed. This module stands
+above the stages whose inputs it checks; ``config`` below them all.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from cathode_dem.cases.table import read_cases
+from cathode_dem.config import ROOT, check_figures, check_semantics, validate_schema
+from cathode_dem.geometry.lab import check_lab_parameters
+
+
+def validate(config: dict, root: Path = ROOT) -> list[dict]:
+    """Validate everything; return the case list. Raises ConfigError.
+
+    The run plans of the cases are checked after this (``budget.check``): they need
+    the extruder's dimensions, and this needs nothing but the files.
+    """
+    validate_schema(config)
+    check_semantics(config, root)
+    check_lab_parameters(config, root)
+    cases = read_cases(Path(root) / config["cases"], config)
+    check_figures(config, [c["case"] for c in cases])
+    return cases
