@@ -19,26 +19,82 @@ $defs:
       AM-wall: {type: number}
       BC-wall: {type: number}
       wall-wall: {type: number}
+  # Physical ranges of the material and contact inputs, each with its reason (the
+  # description, shown in the one-line refusal): a value outside is a typo or a unit
+  # slip, never a material. The reductions (stiffness divisor, contrast cap, density
+  # and gravity factors) apply to the values within them.
+  youngs_modulus:
+    type: number
+    minimum: 1.0e+3
+    maximum: 1.2e+12
+    description: Pa; from a soft gel's ~1e3 Pa to diamond's ~1.2e12 Pa, the stiffest solid
+  poisson_ratio:
+    type: number
+    minimum: 0
+    maximum: 0.5
+    description: from cork's ~0 to an incompressible solid's 0.5 (auxetic solids are no paste)
+  density:
+    type: number
+    minimum: 0.1
+    maximum: 22600
+    description: kg/m3; from the lightest aerogels' ~0.16 kg/m3 to osmium's 22590 kg/m3
+  diameter:
+    type: number
+    minimum: 1.0e-7
+    maximum: 1.0e-3
+    description: >-
+      m; this study's particles, from sub-micrometre carbon aggregates (~0.1 um) through
+      its powders (LFP agglomerates 10 um, BC 5 um) to millimetre granules
+  restitution:
+    type: number
+    exclusiveMinimum: 0.05
+    maximum: 1
+    description: LIGGGHTS's hertz model needs more than 0.05; 1 is a perfectly elastic contact
+  friction:
+    type: number
+    minimum: 0
+    maximum: 1.5
+    description: >-
+      Coulomb coefficient; from frictionless to ~1.5 (rubber, clean metals); dry powders
+      0.1-1
+  rolling_friction:
+    type: number
+    minimum: 0
+    maximum: 0.5
+    description: >-
+      rolling resistance coefficient (LIGGGHTS cdt, torque over radius times normal
+      force); DEM practice 0.01-0.3, beyond 0.5 a sphere no longer rolls
+  ced:
+    type: number
+    minimum: 0
+    maximum: 1.0e+8
+    description: >-
+      J/m3 at the study's stiffness; from none to 100 MPa, above the tensile strength of
+      any polymer binder (PP ~35 MPa)
   restitution_pairs:
     allOf:
       - $ref: "#/$defs/pair_values"
-      - additionalProperties: {type: number, exclusiveMinimum: 0.05, maximum: 1}
+      - additionalProperties: {$ref: "#/$defs/restitution"}
   friction_pairs:
     allOf:
       - $ref: "#/$defs/pair_values"
-      - additionalProperties: {type: number, minimum: 0, maximum: 10}
+      - additionalProperties: {$ref: "#/$defs/friction"}
+  rolling_friction_pairs:
+    allOf:
+      - $ref: "#/$defs/pair_values"
+      - additionalProperties: {$ref: "#/$defs/rolling_friction"}
   ced_pairs:
     allOf:
       - $ref: "#/$defs/pair_values"
-      - additionalProperties: {type: number, minimum: 0}
+      - additionalProperties: {$ref: "#/$defs/ced"}
   particle:
     type: object
     additionalProperties: false
     required: [diameter, youngs_modulus, poisson_ratio]
     properties:
-      diameter: {$ref: "#/$defs/positive"}
-      youngs_modulus: {$ref: "#/$defs/positive"}
-      poisson_ratio: {type: number, minimum: 0, maximum: 0.5}
+      diameter: {$ref: "#/$defs/diameter"}
+      youngs_modulus: {$ref: "#/$defs/youngs_modulus"}
+      poisson_ratio: {$ref: "#/$defs/poisson_ratio"}
   case_list:
     type: array
     items: {type: string}
@@ -87,7 +143,7 @@ properties:
           additionalProperties: false
           required: [density, mass_fraction]
           properties:
-            density: {$ref: "#/$defs/positive"}
+            density: {$ref: "#/$defs/density"}
             mass_fraction: {$ref: "#/$defs/fraction"}
       am_components: {type: array, minItems: 1, items: {type: string}}
   materials:
@@ -102,8 +158,8 @@ properties:
         additionalProperties: false
         required: [youngs_modulus, poisson_ratio]
         properties:
-          youngs_modulus: {$ref: "#/$defs/positive"}
-          poisson_ratio: {type: number, minimum: 0, maximum: 0.5}
+          youngs_modulus: {$ref: "#/$defs/youngs_modulus"}
+          poisson_ratio: {$ref: "#/$defs/poisson_ratio"}
   contact:
     type: object
     additionalProperties: false
@@ -111,7 +167,7 @@ properties:
     properties:
       restitution: {$ref: "#/$defs/restitution_pairs"}
       friction: {$ref: "#/$defs/friction_pairs"}
-      rolling_friction: {$ref: "#/$defs/friction_pairs"}
+      rolling_friction: {$ref: "#/$defs/rolling_friction_pairs"}
   cohesion:
     type: object
     minProperties: 1
@@ -175,7 +231,11 @@ properties:
                neighbor_skin_bc_diameters, lost_fraction_limit, snapshot_every_segments]
     properties:
       rayleigh_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
-      gravity: {$ref: "#/$defs/nonnegative"}
+      gravity:
+        type: number
+        minimum: 0
+        maximum: 100
+        description: m/s2; from weightless to about ten times Earth's 9.81 m/s2
       segment_revolutions: {$ref: "#/$defs/positive"}
       thermo_per_segment: {type: integer, minimum: 1}
       max_revolutions: {$ref: "#/$defs/positive"}

@@ -44,21 +44,73 @@ CONFIG_MISTAKES = {
     ),
     "poisson above 0.5": (
         _set("materials.AM.poisson_ratio", 0.7),
-        ["materials.AM.poisson_ratio", "0.7", "<= 0.5"],
+        ["materials.AM.poisson_ratio = 0.7", "must be in [0, 0.5]", "incompressible"],
     ),
     "poisson negative": (
         _set("materials.BC.poisson_ratio", -0.1),
-        ["materials.BC.poisson_ratio", "-0.1", ">= 0"],
+        ["materials.BC.poisson_ratio = -0.1", "must be in [0, 0.5]"],
     ),
     "restitution too low": (
         _set("contact.restitution.AM-BC", 0.01),
-        ["contact.restitution.AM-BC", "0.01", "> 0.05"],
+        ["contact.restitution.AM-BC = 0.01", "must be in (0.05, 1]", "LIGGGHTS"],
     ),
     "restitution above 1": (
         _set("contact.restitution.AM-AM", 1.5),
-        ["contact.restitution.AM-AM", "1.5", "<= 1"],
+        ["contact.restitution.AM-AM = 1.5", "must be in (0.05, 1]"],
     ),
-    "negative CED": (_set("cohesion.low.BC-BC", -5.0), ["cohesion.low.BC-BC", "-5.0", ">= 0"]),
+    "negative CED": (
+        _set("cohesion.low.BC-BC", -5.0),
+        ["cohesion.low.BC-BC = -5.0", "must be in [0, 1e+08]"],
+    ),
+    # physical ranges (config/schema/config.schema.yaml): key, value, range and its reason
+    "AM stiffer than diamond": (
+        _set("materials.AM.youngs_modulus", 1.0e30),
+        ["materials.AM.youngs_modulus = 1e+30", "must be in [1000, 1.2e+12]", "diamond"],
+    ),
+    "wall softer than a gel": (
+        _set("materials.wall.youngs_modulus", 10.0),
+        ["materials.wall.youngs_modulus = 10.0", "must be in [1000, 1.2e+12]", "gel"],
+    ),
+    "wall poisson above 0.5": (
+        _set("materials.wall.poisson_ratio", 0.6),
+        ["materials.wall.poisson_ratio = 0.6", "must be in [0, 0.5]"],
+    ),
+    "component denser than osmium": (
+        _set("formulation.components.LFP.density", 3.51e6),
+        ["formulation.components.LFP.density = 3510000.0", "[0.1, 22600]", "osmium"],
+    ),
+    "component lighter than an aerogel": (
+        _set("formulation.components.PP.density", 0.0009),
+        ["formulation.components.PP.density = 0.0009", "[0.1, 22600]", "aerogel"],
+    ),
+    "diameter in nanometres": (
+        _set("materials.BC.diameter", 5.0e-9),
+        ["materials.BC.diameter = 5e-09", "must be in [1e-07, 0.001]", "carbon aggregates"],
+    ),
+    "diameter in millimetres written as metres": (
+        _set("materials.AM.diameter", 10.0),
+        ["materials.AM.diameter = 10.0", "must be in [1e-07, 0.001]"],
+    ),
+    "friction above 1.5": (
+        _set("contact.friction.AM-AM", 5.0),
+        ["contact.friction.AM-AM = 5.0", "must be in [0, 1.5]", "Coulomb"],
+    ),
+    "negative friction": (
+        _set("contact.friction.BC-wall", -0.2),
+        ["contact.friction.BC-wall = -0.2", "must be in [0, 1.5]"],
+    ),
+    "rolling friction above 0.5": (
+        _set("contact.rolling_friction.AM-AM", 0.8),
+        ["contact.rolling_friction.AM-AM = 0.8", "must be in [0, 0.5]", "rolls"],
+    ),
+    "CED above a binder's strength": (
+        _set("cohesion.high.AM-BC", 1.5e9),
+        ["cohesion.high.AM-BC = 1500000000.0", "must be in [0, 1e+08]", "tensile strength"],
+    ),
+    "gravity of a neutron star": (
+        _set("simulation.gravity", 1.0e12),
+        ["simulation.gravity = 1000000000000.0", "must be in [0, 100]", "Earth"],
+    ),
     "missing material parameter": (
         _delete("materials.AM.youngs_modulus"),
         ["materials.AM", "youngs_modulus"],
@@ -237,13 +289,14 @@ def test_derived_mistake_is_named(name, default_config):
 
 
 def test_derived_check_names_the_key_the_user_changed(default_config):
-    """Both diameters at 1 m: the error leads with a diameter, not the section margin."""
-    default_config["materials"]["AM"]["diameter"] = 1.0
-    default_config["materials"]["BC"]["diameter"] = 1.0
+    """Both diameters at 1 mm: the error leads with a diameter, not the section margin."""
+    default_config["materials"]["AM"]["diameter"] = 1.0e-3
+    default_config["materials"]["BC"]["diameter"] = 1.0e-3
     with pytest.raises(ConfigError) as info:
         validate(default_config)
     message = str(info.value)
-    assert message.startswith("materials.AM.diameter = 1.0"), message
+    assert message.startswith("materials.AM.diameter = 0.001"), message
+    assert "two AM diameters" in message, message
 
 
 def test_derived_check_leads_with_the_changed_margin(default_config):
@@ -324,6 +377,40 @@ def test_bad_lab_file_stops_snakemake_before_any_job(tmp_path):
         assert errors == [
             f"Configuration error: geometry.lab_parameters = {str(lab)!r}: "
             "lab parameter flank_angle_deg = 50.0: must be in [0, 45)"
+        ], output
+        assert not results.exists()
+    finally:
+        shutil.rmtree(results, ignore_errors=True)
+
+
+def test_impossible_material_stops_snakemake_before_any_job(tmp_path):
+    """An AM stiffer than diamond in an overlay: one line naming key, value and range,
+    exit 1, no traceback and no results/ folder (the contrast cap would have hidden it)."""
+    study = f"test_badmaterial_{tmp_path.name}"
+    overlay = tmp_path / "bad.yaml"
+    overlay.write_text(
+        f"study:\n  name: {study}\n  preset: custom\n  seed: 1\n"
+        "materials:\n  AM:\n    youngs_modulus: 1.0e+30\n"
+    )
+    snakemake = shutil.which("snakemake", path=str(ROOT / ".venv" / "bin")) or "snakemake"
+    results = ROOT / "results" / study
+    try:
+        proc = subprocess.run(
+            [snakemake, "-n", "--cores", "1", "--configfile", str(overlay)],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            timeout=120,
+            check=False,
+        )
+        output = proc.stdout + proc.stderr
+        assert proc.returncode == 1, output
+        assert "Traceback" not in output, output
+        errors = [line for line in output.splitlines() if "error" in line.lower()]
+        assert errors == [
+            "Configuration error: materials.AM.youngs_modulus = 1e+30: must be in "
+            "[1000, 1.2e+12] (Pa; from a soft gel's ~1e3 Pa to diamond's ~1.2e12 Pa, "
+            "the stiffest solid)"
         ], output
         assert not results.exists()
     finally:

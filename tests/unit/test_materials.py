@@ -1,5 +1,6 @@
 """Formulation conversion, reduced materials and the Rayleigh time step."""
 
+import logging
 import math
 
 import numpy as np
@@ -123,3 +124,28 @@ def test_pull_off_force_is_the_largest_net_attraction():
     # SJKR cohesion at the resting overlap: CED 2 pi R*^2 (delta / R*)
     equilibrium = ced * 2.0 * math.pi * r_star**2 * materials.cohesion_overlap(ced, e_star)
     assert equilibrium > materials.pull_off_force(ced, e_star, r_star)
+
+
+def test_contrast_cap_logs_and_lists_what_it_overrode(reduced_materials, caplog):
+    with caplog.at_level(logging.INFO, logger="cathode_dem.simulate.materials"):
+        capped = reduced_materials(stiffness_divisor=1e6, stiffness_contrast_cap=25)
+    free = reduced_materials(stiffness_divisor=1e6)
+    assert free.overridden_inputs == ()
+    by_key = {o["key"]: o for o in capped.overridden_inputs}
+    assert sorted(by_key) == ["materials.AM.youngs_modulus", "materials.wall.youngs_modulus"]
+    am = by_key["materials.AM.youngs_modulus"]
+    assert am["reduced"] == free.youngs_modulus["AM"]
+    assert am["used"] == capped.youngs_modulus["AM"]
+    assert am["factor"] == pytest.approx(capped.youngs_modulus["AM"] / free.youngs_modulus["AM"])
+    logged = [r.getMessage() for r in caplog.records]
+    assert len(logged) == 2
+    assert logged[0].startswith("materials.AM.youngs_modulus = 1.25e+11 Pa"), logged
+    assert "reductions.stiffness_contrast_cap = 25" in logged[0]
+    assert f"(x {am['factor']:.3g})" in logged[0]
+
+
+def test_a_cap_above_the_contrast_overrides_nothing(reduced_materials):
+    """Paper has no cap; a cap the materials stay below changes and records nothing."""
+    loose = reduced_materials(stiffness_divisor=1e6, stiffness_contrast_cap=1000)
+    assert loose.overridden_inputs == ()
+    assert loose.youngs_modulus == reduced_materials(stiffness_divisor=1e6).youngs_modulus

@@ -35,3 +35,24 @@ def test_mean_overlap_measures_contacts():
     m = outputs.mean_overlap(snap)
     assert m["contacts"] == 1
     assert m["mean_overlap_over_reduced_radius"] == pytest.approx(0.1 / 0.5)
+
+
+def test_run_json_records_the_inputs_the_contrast_cap_overrode(synthetic_study):
+    """Smoke caps AM and wall at 25 x BC's reduced modulus: run.json says so, and by how much."""
+    from cathode_dem.io import read_json
+
+    run = read_json(synthetic_study.root / "sim" / "C" / "run.json")
+    red = run["reductions"]
+    config = synthetic_study.config
+    overridden = {o["key"]: o for o in red["overridden_inputs"]}
+    assert sorted(overridden) == ["materials.AM.youngs_modulus", "materials.wall.youngs_modulus"]
+    cap = config["reductions"]["stiffness_contrast_cap"]
+    divisor = config["reductions"]["stiffness_divisor"]
+    bc = config["materials"]["BC"]["youngs_modulus"] / divisor
+    for name in ("AM", "wall"):
+        o = overridden[f"materials.{name}.youngs_modulus"]
+        assert o["configured"] == config["materials"][name]["youngs_modulus"]
+        assert o["reduced"] == pytest.approx(o["configured"] / divisor)
+        assert o["used"] == pytest.approx(cap * bc) == red["youngs_modulus_simulated"][name]
+        assert o["factor"] == pytest.approx(o["used"] / o["reduced"])
+        assert o["by"] == "reductions.stiffness_contrast_cap"

@@ -155,6 +155,7 @@ def predict(config: dict, cases: list[dict], root: Path = ROOT) -> list[dict]:
                 "speed": speed,
                 "neighbor_skin": plan["neighbor_skin"],
                 "travel_over_skin": 2.0 * speed * plan["dt"] / plan["neighbor_skin"],
+                "overridden_inputs": red["overridden_inputs"],
             }
         )
     return out
@@ -275,4 +276,18 @@ def report(config: dict, predictions: list[dict]) -> str:
         f"overlap {limits['max_overlap_over_radius']:g} R*, travel "
         f"{limits['max_travel_over_skin']:g} skin):"
     )
-    return "\n".join([head, *(describe(p) for p in predictions)]) + "\n"
+    return "\n".join([head, *(describe(p) for p in predictions), *overrides(predictions)]) + "\n"
+
+
+def overrides(predictions: list[dict]) -> list[str]:
+    """One line per input a reduction replaced beyond its stated rule, in any case."""
+    seen: dict[str, dict] = {}
+    for p in predictions:
+        for o in p["overridden_inputs"]:
+            seen.setdefault(o["key"], o)
+    return [
+        f"{o['by']} replaces {key} = {o['configured']:.3g} ({o['reduced']:.3g} after the "
+        f"stiffness divisor) by {o['used']:.3g} (x {o['factor']:.3g}; recorded in run.json "
+        "under reductions.overridden_inputs)"
+        for key, o in seen.items()
+    ]

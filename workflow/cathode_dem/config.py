@@ -130,6 +130,10 @@ def _describe(error: jsonschema.ValidationError) -> str:
         return f"{key} = {short_value(error.instance)}: must be of type {s}{hint}"
     if v == "enum":
         return f"{key} = {short_value(error.instance)}: must be one of {', '.join(map(str, s))}"
+    if v in ("minimum", "exclusiveMinimum", "maximum", "exclusiveMaximum") and (
+        "description" in error.schema
+    ):
+        return f"{key} = {short_value(error.instance)}: must be in {_range(error.schema)}"
     if v == "minimum":
         return f"{key} = {short_value(error.instance)}: must be >= {s}"
     if v == "exclusiveMinimum":
@@ -143,6 +147,19 @@ def _describe(error: jsonschema.ValidationError) -> str:
     if v in ("minItems", "maxItems", "minProperties"):
         return f"{key} = {short_value(error.instance)}: violates {v} {s}"
     return f"{key} = {short_value(error.instance)}: {error.message}"
+
+
+def _range(schema: dict) -> str:
+    """A schema's physical range and its reason: ``[0, 0.5] (from ... to ...)``."""
+    if "exclusiveMinimum" in schema:
+        low = f"({schema['exclusiveMinimum']:g}"
+    else:
+        low = f"[{schema.get('minimum', -math.inf):g}"
+    if "exclusiveMaximum" in schema:
+        high = f"{schema['exclusiveMaximum']:g})"
+    else:
+        high = f"{schema.get('maximum', math.inf):g}]"
+    return f"{low}, {high} ({' '.join(schema['description'].split())})"
 
 
 def _best_error(errors: list[jsonschema.ValidationError]) -> jsonschema.ValidationError:

@@ -89,6 +89,8 @@ def reduction_report(config: dict, sim, geometry: dict, omega: float, feed_speed
         "cohesion_scale": sim.cohesion_scale,
         "youngs_modulus_physical": {k: phys[k]["youngs_modulus"] for k in ("AM", "BC", "wall")},
         "youngs_modulus_simulated": dict(sim.youngs_modulus),
+        # inputs a reduction replaced beyond its stated rule (the contrast cap), and by how much
+        "overridden_inputs": [dict(o) for o in sim.overridden_inputs],
         "gravity_simulated": sim.gravity,
         "keep_length_fraction": geometry.get("keep_length_fraction", 1.0),
         "outlet_diameter": geometry["outlet_diameter"],

@@ -9,10 +9,13 @@ simulated values and ``groups.reduction_report`` states what they change.
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass
 
 from cathode_dem.vocabulary import MATERIAL_TYPES, PARTICLE_TYPES
+
+log = logging.getLogger(__name__)
 
 #: The stiffness divisor the study used; CED values in config refer to it.
 STUDY_STIFFNESS_DIVISOR = 1000.0
@@ -115,6 +118,11 @@ class SimulatedMaterials:
     gravity_factor: float
     cohesion_exponent: float
     cohesion_scale: float
+    #: Inputs a reduction replaced beyond its stated rule (the contrast cap), one dict each:
+    #: ``key`` (dotted config key), ``configured`` (its value), ``reduced`` (what the
+    #: stiffness divisor alone makes of it), ``used`` (what LIGGGHTS receives),
+    #: ``factor`` (used / reduced) and ``by`` (the reduction's key).
+    overridden_inputs: tuple[dict, ...] = ()
 
     @property
     def radius(self) -> dict[str, float]:
@@ -138,7 +146,9 @@ def simulated_materials(
     - every Young's modulus is divided by ``stiffness_divisor``;
     - ``stiffness_contrast_cap`` (optional): no reduced modulus exceeds this multiple
       of the softest particle type's; stiff inclusions stay stiff relative to the
-      soft phase while the time step is no longer set by their contact time;
+      soft phase while the time step is no longer set by their contact time. Each
+      modulus it lowers is logged and listed in ``overridden_inputs`` (and so in the
+      plan's and run.json's ``reductions``) with the factor it was changed by;
     - densities are multiplied by ``density_factor``, gravity by ``gravity_factor``;
     - ``cohesion`` maps "AM-BC"-style pair keys to CED values meant for the study's
       stiffness (E / 1000); at another divisor D they become
@@ -154,9 +164,35 @@ def simulated_materials(
     densities = {"AM": formulation.am_density, "BC": formulation.bc_density}
     ced = {pair: value * cohesion_scale for pair, value in pair_map(cohesion).items()}
     moduli = {k: float(materials[k]["youngs_modulus"]) / divisor for k in MATERIAL_TYPES}
+    overridden = []
     if cap is not None:
         ceiling = float(cap) * min(moduli[k] for k in PARTICLE_TYPES)
+        for k, e in moduli.items():
+            if e > ceiling:
+                overridden.append(
+                    {
+                        "key": f"materials.{k}.youngs_modulus",
+                        "configured": float(materials[k]["youngs_modulus"]),
+                        "reduced": e,
+                        "used": ceiling,
+                        "factor": ceiling / e,
+                        "by": "reductions.stiffness_contrast_cap",
+                    }
+                )
         moduli = {k: min(e, ceiling) for k, e in moduli.items()}
+    for o in overridden:
+        log.info(
+            "%s = %.3g Pa, %.3g Pa after reductions.stiffness_divisor = %g, is capped by "
+            "%s = %g to %.3g Pa (x %.3g)",
+            o["key"],
+            o["configured"],
+            o["reduced"],
+            divisor,
+            o["by"],
+            float(cap),
+            o["used"],
+            o["factor"],
+        )
     return SimulatedMaterials(
         diameter={k: float(materials[k]["diameter"]) for k in PARTICLE_TYPES},
         density={k: densities[k] * density_factor for k in PARTICLE_TYPES},
@@ -170,6 +206,7 @@ def simulated_materials(
         gravity_factor=gravity_factor,
         cohesion_exponent=exponent,
         cohesion_scale=cohesion_scale,
+        overridden_inputs=tuple(overridden),
     )
 
 
