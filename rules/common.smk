@@ -23,6 +23,7 @@ if workflow.is_main_process:  # not again in every job a cluster executor starts
 
 CASE_NAMES = [c["case"] for c in CASES]
 CASE_BY_NAME = {c["case"]: c for c in CASES}
+PREDICTION_BY_NAME = {p["case"]: p for p in PREDICTIONS}
 STUDY = config["study"]["name"]
 RESULTS = f"results/{STUDY}"
 LOGS = f"{RESULTS}/logs"
@@ -48,3 +49,9 @@ def simulate_request(input, attempt):
         return cluster_request(input.plan, attempt)
     except DamagedFileError as err:
         raise WorkflowError(describe_damage(err, config)) from None
+
+
+def properties_request(wildcards, attempt):
+    """Memory (MB) of a properties job: the predicted one (budget), growing with the attempt."""
+    predicted = PREDICTION_BY_NAME[wildcards.case]["properties_memory_mb"]
+    return budget.properties_request_mb(predicted, attempt)

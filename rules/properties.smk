@@ -14,7 +14,8 @@ rule properties:
     # the voxel solver (scipy sparse + pyamg) runs on one core
     threads: 1
     resources:
-        mem_mb=4000,
+        # the voxel grid's predicted memory (budget.property_grid), with a margin and a floor
+        mem_mb=properties_request,
     params:
         properties=config["properties"],
         bc_diameter=config["materials"]["BC"]["diameter"],

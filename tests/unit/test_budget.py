@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import re
 import shutil
 import subprocess
 import time
@@ -159,6 +160,48 @@ def test_dry_run_prints_the_predicted_cost_of_every_case():
             for line in output.splitlines()
         ), output[-3000:]
     assert time.monotonic() - started < 60
+
+
+def test_properties_request_is_the_predicted_memory_with_a_margin_and_a_floor():
+    from cathode_dem import budget
+
+    assert budget.properties_request_mb(0.0) == budget.PROPERTIES_MIN_MB
+    assert budget.properties_request_mb(4000.0) == 5000
+    assert budget.properties_request_mb(4000.0, attempt=2) == 10000
+    assert budget.properties_request_mb(4000.2) == 5001  # rounded up, never down
+
+
+def test_dry_run_asks_each_properties_job_for_its_predicted_memory(default_config):
+    """The dry run's properties jobs request what the budget predicts, not a fixed figure,
+    and the start-up report names the inputs the contrast cap overrides."""
+    from cathode_dem import budget
+
+    predictions = {p["case"]: p for p in _check(copy.deepcopy(default_config))}
+    proc = subprocess.run(
+        [SNAKEMAKE, "-n", "--cores", "1"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    output = proc.stdout + proc.stderr
+    requested = {}
+    for block in output.split("rule properties:")[1:]:
+        case = re.search(r"wildcards: case=(\w+)", block).group(1)
+        requested[case] = int(re.search(r"resources: .*\bmem_mb=(\d+)", block).group(1))
+    assert requested == {
+        case: budget.properties_request_mb(p["properties_memory_mb"])
+        for case, p in predictions.items()
+    }
+    assert all(mb > budget.PROPERTIES_MIN_MB for mb in requested.values())  # above the floor
+    for name in ("AM", "wall"):
+        assert any(
+            line.startswith("reductions.stiffness_contrast_cap replaces ")
+            and f"materials.{name}.youngs_modulus" in line
+            for line in output.splitlines()
+        ), output[-3000:]
 
 
 def test_snakemake_refuses_an_absurd_value_in_one_line(tmp_path):

@@ -27,6 +27,13 @@ from cathode_dem.simulate import runplan
 #: default's 432 x 96 x 96 grid (3.98e6 voxels; BENCHMARKS.md, "study default",
 #: properties), interpreter and both solves included.
 BYTES_PER_VOXEL = 230.0
+#: The properties job's memory request: its predicted memory times this margin (the
+#: prediction is one measured maximum RSS; other packings label a little differently)...
+PROPERTIES_MEMORY_MARGIN = 1.25
+#: ... and at least this (MB): the interpreter with numpy, scipy and h5py loaded holds
+#: 80-200 MB before any grid (BENCHMARKS.md: geometry 83 MB, structure 152 MB), and a
+#: small grid's solver state is not proportional to its voxels.
+PROPERTIES_MIN_MB = 1000
 
 #: The config keys (prefixes) each prediction derives from, to name the ones a user set.
 _TIME_STEP_KEYS = (
@@ -107,6 +114,12 @@ def property_grid(config: dict) -> dict:
         "voxels": voxels,
         "memory_mb": voxels * BYTES_PER_VOXEL / 1e6,
     }
+
+
+def properties_request_mb(memory_mb: float, attempt: int = 1) -> int:
+    """Memory (MB) the properties job asks for: the predicted ``memory_mb`` with a margin,
+    at least :data:`PROPERTIES_MIN_MB`, times the retry ``attempt``."""
+    return max(PROPERTIES_MIN_MB, math.ceil(PROPERTIES_MEMORY_MARGIN * memory_mb)) * attempt
 
 
 def _largest_overlap(reductions: dict) -> tuple[float, str]:
