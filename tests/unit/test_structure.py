@@ -1,10 +1,35 @@
 """Coordination numbers, edge-corrected partial RDFs and the Lacey mixing index."""
 
+from collections.abc import Callable, Sequence
+
 import numpy as np
 import pytest
 from cathode_dem.properties import contacts
 
 CYL = {"origin": [0.0, 0.0, 0.0], "axis": [0.0, 0.0, 1.0], "radius": 30e-6, "length": 100e-6}
+
+
+def uniform_points(
+    inside: Callable[[np.ndarray], np.ndarray],
+    lower: Sequence[float],
+    upper: Sequence[float],
+    n: int,
+    seed: int,
+) -> np.ndarray:
+    """``n`` points uniform in ``{p in box : inside(p)}`` by rejection from the box
+    (the reference points of partial_rdfs in these tests)."""
+    rng = np.random.default_rng(seed)
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    found: list[np.ndarray] = []
+    n_found = 0
+    while n_found < n:
+        trial = lower + (upper - lower) * rng.random((max(2 * (n - n_found), 1000), 3))
+        trial = trial[np.asarray(inside(trial), dtype=bool)]
+        if n_found == 0 and len(trial) == 0:
+            raise ValueError("inside() accepted none of the first trial points in the box")
+        found.append(trial)
+        n_found += len(trial)
+    return np.concatenate(found)[:n]
 
 
 def _section(x, types, radius, axial_range=(0.0, 100e-6)):
@@ -76,10 +101,10 @@ def _in_l_shape(p):
 )
 def test_uniform_points_give_unit_rdf(inside, upper):
     lower = [-30e-6, -30e-6, 0.0] if inside is _in_cylinder else [0.0, 0.0, 0.0]
-    x = contacts.uniform_points(inside, lower, upper, 3000, seed=1)
+    x = uniform_points(inside, lower, upper, 3000, seed=1)
     assert inside(x).all()
     types = np.where(np.arange(3000) < 1000, 1, 2)
-    ref = contacts.uniform_points(inside, lower, upper, 30000, seed=2)
+    ref = uniform_points(inside, lower, upper, 30000, seed=2)
     edges = np.linspace(2e-6, 40e-6, 20)
     out = contacts.partial_rdfs(x, types, edges, ref, reference_centres=3000)
     small_r = out["r"] < 10e-6  # where pair counts are nearly independent
@@ -98,9 +123,9 @@ def test_uniform_points_in_a_thin_slab_give_unit_rdf(centres):
         return np.all((p >= 0) & (p <= [100e-6, 100e-6, 12e-6]), axis=1)
 
     box = ([0.0] * 3, [100e-6, 100e-6, 12e-6])
-    x = contacts.uniform_points(inside, *box, 3000, seed=4)
+    x = uniform_points(inside, *box, 3000, seed=4)
     types = np.where(np.arange(3000) < 1000, 1, 2)
-    ref = contacts.uniform_points(inside, *box, 40000, seed=5)
+    ref = uniform_points(inside, *box, 40000, seed=5)
     out = contacts.partial_rdfs(x, types, np.linspace(2e-6, 36e-6, 18), ref, centres)
     for name in ("AM-AM", "AM-BC", "BC-BC"):
         assert np.all(np.abs(out["g"][name] - 1) < 0.12), name
@@ -111,7 +136,7 @@ def test_lattice_rdf_has_hole_and_peak():
     d = 5e-6
     g = np.arange(8) * d
     x = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
-    ref = contacts.uniform_points(lambda p: np.ones(len(p), bool), [0] * 3, [35e-6] * 3, 20000, 3)
+    ref = uniform_points(lambda p: np.ones(len(p), bool), [0] * 3, [35e-6] * 3, 20000, 3)
     out = contacts.partial_rdfs(x, np.full(len(x), 2), np.array([1e-6, 4e-6, 4.8e-6, 5.2e-6]), ref)
     rdf = out["g"]["BC-BC"]
     assert rdf[0] == 0 and rdf[1] == 0 and rdf[2] > 3
@@ -120,7 +145,7 @@ def test_lattice_rdf_has_hole_and_peak():
 
 def test_uniform_points_needs_a_domain():
     with pytest.raises(ValueError):
-        contacts.uniform_points(lambda p: np.zeros(len(p), bool), [0] * 3, [1] * 3, 10, 0)
+        uniform_points(lambda p: np.zeros(len(p), bool), [0] * 3, [1] * 3, 10, 0)
 
 
 def test_lacey_segregated_and_random():

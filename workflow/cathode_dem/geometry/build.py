@@ -28,15 +28,10 @@ from cathode_dem.geometry.meshcheck import (
 )
 from cathode_dem.geometry.stl import parse_stl, stl_text
 from cathode_dem.io import write_json, write_text
-from cathode_dem.vocabulary import FEEDING_INLETS
 
 #: Mesh names: the static walls the screws must clear, and the two screws.
 WALL_MESHES = ("barrel", "die", "throat", "lid", "filament")
 SCREWS = ("screw_left", "screw_right")
-#: The inlets each feeding strategy feeds through, as geometry.json lists them.
-STRATEGY_INLETS = {
-    strategy: list(dict.fromkeys(inlets.values())) for strategy, inlets in FEEDING_INLETS.items()
-}
 #: Default gap between the inlet blocks and every wall (m).
 INSERTION_MARGIN = 10e-6
 
@@ -152,7 +147,6 @@ def scaled_extruder(
         "rotation": lab["rotation"],
         "outlet_face": "outlet.stl",
         "inlets": inlets,
-        "feeding_strategies": STRATEGY_INLETS,
         "filament": {
             "origin": [0.0, 0.0, 0.0],
             "axis": [0.0, 0.0, -1.0],

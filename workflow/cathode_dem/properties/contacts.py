@@ -5,8 +5,6 @@ Particle types: 1 = AM, 2 = BC.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -88,28 +86,6 @@ def coordination_numbers(
         "contact_tolerance": float(contact_tolerance),
         "boundary_distance": float(boundary_distance),
     }
-
-
-def uniform_points(
-    inside: Callable[[np.ndarray], np.ndarray],
-    lower: Sequence[float],
-    upper: Sequence[float],
-    n: int,
-    seed: int,
-) -> np.ndarray:
-    """``n`` points uniform in ``{p in box : inside(p)}`` by rejection from the box."""
-    rng = np.random.default_rng(seed)
-    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
-    found: list[np.ndarray] = []
-    n_found = 0
-    while n_found < n:
-        trial = lower + (upper - lower) * rng.random((max(2 * (n - n_found), 1000), 3))
-        trial = trial[np.asarray(inside(trial), dtype=bool)]
-        if n_found == 0 and len(trial) == 0:
-            raise ValueError("inside() accepted none of the first trial points in the box")
-        found.append(trial)
-        n_found += len(trial)
-    return np.concatenate(found)[:n]
 
 
 def _ordered_pair_counts(a: cKDTree, b: cKDTree, r_edges: np.ndarray) -> np.ndarray:
