@@ -71,6 +71,11 @@ $defs:
     description: >-
       J/m3 at the study's stiffness; from none to 100 MPa, above the tensile strength of
       any polymer binder (PP ~35 MPa)
+  conductivity:
+    type: number
+    minimum: 0
+    maximum: 1.0e+8
+    description: S/m; from an insulator's 0 to silver's 6.3e7 S/m, the best conductor
   restitution_pairs:
     allOf:
       - $ref: "#/$defs/pair_values"
@@ -276,8 +281,8 @@ properties:
     properties:
       voxels_per_bc_diameter: {type: number, minimum: 1, maximum: 64}
       solver_tolerance: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3}
-      conductivity_am: {$ref: "#/$defs/nonnegative"}
-      conductivity_bc: {$ref: "#/$defs/nonnegative"}
+      conductivity_am: {$ref: "#/$defs/conductivity"}
+      conductivity_bc: {$ref: "#/$defs/conductivity"}
       contact_tolerance: {type: number, minimum: 0, maximum: 0.5}
       monte_carlo_points: {type: integer, minimum: 1000}
       resolution_study:

@@ -107,6 +107,10 @@ CONFIG_MISTAKES = {
         _set("cohesion.high.AM-BC", 1.5e9),
         ["cohesion.high.AM-BC = 1500000000.0", "must be in [0, 1e+08]", "tensile strength"],
     ),
+    "conductivity above silver's": (
+        _set("properties.conductivity_bc", 1.0e10),
+        ["properties.conductivity_bc = 10000000000.0", "must be in [0, 1e+08]", "silver"],
+    ),
     "gravity of a neutron star": (
         _set("simulation.gravity", 1.0e12),
         ["simulation.gravity = 1000000000000.0", "must be in [0, 100]", "Earth"],
