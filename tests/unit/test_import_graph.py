@@ -24,8 +24,26 @@ BOTTOM = {
     f"{PACKAGE}.config",
     f"{PACKAGE}.stage",
 }
-#: The stage subpackages, one per rule file (the reduction check's too, once it has one).
-STAGES = ("geometry", "cases", "simulate", "section", "properties", "invariance", "figures")
+#: The stage subpackages, one per rule file, from the bottom up: a stage may import those
+#: of a lower rank (geometry and cases share the lowest), never one of a higher rank. The
+#: reduction check (``invariance``, wherever it lives) stands on all the study's stages.
+STAGE_RANK = {
+    "geometry": 0,
+    "cases": 0,
+    "simulate": 1,
+    "section": 2,
+    "properties": 3,
+    "invariance": 4,
+    "figures": 5,
+}
+STAGES = tuple(STAGE_RANK)
+#: Imports of a stage above, still to be removed (each one is a stage-level circle:
+#: properties.contacts imports section.filament, which imports simulate.snapshots). The
+#: test fails on a new one, and on one of these once it is gone, so the list stays true.
+KNOWN_UPWARD = {
+    ("cathode_dem.simulate.outputs", "cathode_dem.properties.contacts"),
+    ("cathode_dem.simulate.runcontrol", "cathode_dem.properties.structure"),
+}
 
 
 def package_modules(package_dir: Path = PACKAGE_DIR) -> dict[str, Path]:
@@ -135,7 +153,10 @@ def _circle_in(graph: dict[str, set[str]], component: set[str], start: str) -> l
 
 
 def stage_of(module: str) -> str | None:
+    """The stage subpackage a module belongs to (None: a top-level module)."""
     parts = module.split(".")
+    if "invariance" in parts[1:3]:
+        return "invariance"
     return parts[1] if len(parts) > 1 and parts[1] in STAGES else None
 
 
@@ -177,3 +198,17 @@ def test_no_stage_imports_the_figures():
         if stage_of(n) == "figures"
     ]
     assert not wrong, "a stage imports the figures:\n" + "\n".join(wrong)
+
+
+def test_no_stage_imports_a_stage_above_it():
+    graph = import_graph()
+    upward = {
+        (m, n)
+        for m in graph
+        for n in graph[m]
+        if stage_of(m) and stage_of(n) and STAGE_RANK[stage_of(n)] > STAGE_RANK[stage_of(m)]
+    }
+    new = sorted(upward - KNOWN_UPWARD)
+    gone = sorted(KNOWN_UPWARD - upward)
+    assert not new, "a stage imports one above it:\n" + "\n".join(" -> ".join(e) for e in new)
+    assert not gone, "gone, remove from KNOWN_UPWARD:\n" + "\n".join(" -> ".join(e) for e in gone)
