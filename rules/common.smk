@@ -4,17 +4,13 @@ import sys
 from pathlib import Path
 
 from cathode_dem import budget
-from cathode_dem.config import (
-    ConfigError,
-    mixing_cell_size,
-    section_end_margin,
-    validate,
-)
+from cathode_dem.config import ConfigError, mixing_cell_size, section_end_margin
 from cathode_dem.figures import targets as figure_targets
 from cathode_dem.io import DamagedFileError
 from cathode_dem.simulate import cohesion_criterion
 from cathode_dem.simulate.runplan import PLAN_CONFIG_KEYS, cluster_request
 from cathode_dem.stage import describe_damage
+from cathode_dem.startup import validate
 from snakemake.exceptions import WorkflowError
 
 try:
@@ -36,6 +32,7 @@ CASE_NAMES = [c["case"] for c in CASES]
 CASE_BY_NAME = {c["case"]: c for c in CASES}
 ALL_CASE_NAMES = TARGETS["all"]["cases"]
 ALL_CASES = [CASE_BY_NAME[name] for name in ALL_CASE_NAMES]
+PREDICTION_BY_NAME = {p["case"]: p for p in PREDICTIONS}
 STUDY = config["study"]["name"]
 RESULTS = f"results/{STUDY}"
 LOGS = f"{RESULTS}/logs"
@@ -61,3 +58,9 @@ def simulate_request(input, attempt):
         return cluster_request(input.plan, attempt)
     except DamagedFileError as err:
         raise WorkflowError(describe_damage(err, config)) from None
+
+
+def properties_request(wildcards, attempt):
+    """Memory (MB) of a properties job: the predicted one (budget), growing with the attempt."""
+    predicted = PREDICTION_BY_NAME[wildcards.case]["properties_memory_mb"]
+    return budget.properties_request_mb(predicted, attempt)

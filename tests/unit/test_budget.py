@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import copy
+import re
 import shutil
 import subprocess
 import time
 
 import pytest
 from cathode_dem import config as config_mod
-from cathode_dem.config import ConfigError, deep_merge, validate
+from cathode_dem.config import ConfigError, deep_merge
 from cathode_dem.simulate import runplan
+from cathode_dem.startup import validate
 
 from tests.conftest import ROOT
 
@@ -181,6 +183,49 @@ def test_dry_run_prints_the_predicted_cost_of_every_case():
     # each target's predicted total: rule all runs A-D, the target speed E
     assert "target all (A, B, C, D): ~" in output and "target speed (E): ~" in output
     assert time.monotonic() - started < 60
+
+
+def test_properties_request_is_the_predicted_memory_with_a_margin_and_a_floor():
+    from cathode_dem import budget
+
+    assert budget.properties_request_mb(0.0) == budget.PROPERTIES_MIN_MB
+    assert budget.properties_request_mb(4000.0) == 5000
+    assert budget.properties_request_mb(4000.0, attempt=2) == 10000
+    assert budget.properties_request_mb(4000.2) == 5001  # rounded up, never down
+
+
+def test_dry_run_asks_each_properties_job_for_its_predicted_memory(default_config):
+    """The dry run's properties jobs request what the budget predicts, not a fixed figure,
+    and the start-up report names the inputs the contrast cap overrides."""
+    from cathode_dem import budget
+
+    predictions = {p["case"]: p for p in _check(copy.deepcopy(default_config))}
+    proc = subprocess.run(
+        [SNAKEMAKE, "-n", "--cores", "1"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    output = proc.stdout + proc.stderr
+    requested = {}
+    for block in output.split("rule properties:")[1:]:
+        case = re.search(r"wildcards: case=(\w+)", block).group(1)
+        requested[case] = int(re.search(r"resources: .*\bmem_mb=(\d+)", block).group(1))
+    assert requested == {  # rule all's cases (E is the target speed's)
+        case: budget.properties_request_mb(p["properties_memory_mb"])
+        for case, p in predictions.items()
+        if case != "E"
+    }
+    assert all(mb > budget.PROPERTIES_MIN_MB for mb in requested.values())  # above the floor
+    for name in ("AM", "wall"):
+        assert any(
+            line.startswith("reductions.stiffness_contrast_cap replaces ")
+            and f"materials.{name}.youngs_modulus" in line
+            for line in output.splitlines()
+        ), output[-3000:]
 
 
 def test_snakemake_refuses_an_absurd_value_in_one_line(tmp_path):

@@ -1,7 +1,7 @@
 """What every case will cost, and whether its numbers make sense, before any job runs.
 
 At start-up each case's run plan is built (``runplan.build_plan``) on the
-extruder's dimension model (:func:`dimension_model`, no meshes written). From
+extruder's dimension model (``geometry.build.dimension_model``, no files written). From
 the plan come the case's predicted cost (``runplan.estimate_cost``: steps,
 particles at fill, particle-steps, memory; :func:`property_grid`: the voxels
 of its property job) and its predicted overlaps (``groups``, recorded in the
@@ -19,14 +19,21 @@ import math
 from pathlib import Path
 
 from cathode_dem import config as config_mod
-from cathode_dem.config import ROOT, ConfigError, derived_error, short_value
-from cathode_dem.geometry import GeometryError, build
+from cathode_dem.config import ROOT, ConfigError, short_value
+from cathode_dem.geometry.build import dimension_model
 from cathode_dem.simulate import runplan
 
 #: Memory of the properties job per voxel of its grid: 909 MB maximum RSS for the
 #: default's 432 x 96 x 96 grid (3.98e6 voxels; BENCHMARKS.md, "study default",
 #: properties), interpreter and both solves included.
 BYTES_PER_VOXEL = 230.0
+#: The properties job's memory request: its predicted memory times this margin (the
+#: prediction is one measured maximum RSS; other packings label a little differently)...
+PROPERTIES_MEMORY_MARGIN = 1.25
+#: ... and at least this (MB): the interpreter with numpy, scipy and h5py loaded holds
+#: 80-200 MB before any grid (BENCHMARKS.md: geometry 83 MB, structure 152 MB), and a
+#: small grid's solver state is not proportional to its voxels.
+PROPERTIES_MIN_MB = 1000
 
 #: The config keys (prefixes) each prediction derives from, to name the ones a user set.
 _TIME_STEP_KEYS = (
@@ -81,30 +88,6 @@ COSTS = (
 )
 
 
-def dimension_model(config: dict, root: Path = ROOT) -> dict:
-    """The scaled extruder as rule geometry records it in geometry.json, without writing it.
-
-    ``geometry.build.scaled_extruder``: the job's meshes and numbers, less the element
-    and clearance checks, which rule geometry still runs. A parameter that makes the
-    extruder impossible is a ConfigError naming the geometry keys the user set.
-    """
-    g = config["geometry"]
-    lab = config_mod.check_lab_parameters(config, root)
-    try:
-        return build.scaled_extruder(
-            lab,
-            g["outlet_diameter"],
-            g["keep_length_fraction"],
-            g["filament_length_diameters"],
-            g.get("resolution") or {},
-            g["min_clearance"],
-        ).geometry
-    except GeometryError as err:
-        raise derived_error(
-            config, ("geometry",), f"the scaled extruder cannot be built: {err}", root
-        ) from None
-
-
 def property_grid(config: dict) -> dict:
     """The largest voxel grid the properties job labels and solves, and its memory.
 
@@ -131,6 +114,12 @@ def property_grid(config: dict) -> dict:
         "voxels": voxels,
         "memory_mb": voxels * BYTES_PER_VOXEL / 1e6,
     }
+
+
+def properties_request_mb(memory_mb: float, attempt: int = 1) -> int:
+    """Memory (MB) the properties job asks for: the predicted ``memory_mb`` with a margin,
+    at least :data:`PROPERTIES_MIN_MB`, times the retry ``attempt``."""
+    return max(PROPERTIES_MIN_MB, math.ceil(PROPERTIES_MEMORY_MARGIN * memory_mb)) * attempt
 
 
 def _largest_overlap(reductions: dict) -> tuple[float, str]:
@@ -180,6 +169,7 @@ def predict(config: dict, cases: list[dict], root: Path = ROOT) -> list[dict]:
                 "speed": speed,
                 "neighbor_skin": plan["neighbor_skin"],
                 "travel_over_skin": 2.0 * speed * plan["dt"] / plan["neighbor_skin"],
+                "overridden_inputs": red["overridden_inputs"],
             }
         )
     return out
@@ -326,7 +316,7 @@ def report(
         f"overlap {limits['max_overlap_over_radius']:g} R*, travel "
         f"{limits['max_travel_over_skin']:g} skin):"
     )
-    lines = [head, *(describe(p) for p in predictions)]
+    lines = [head, *(describe(p) for p in predictions), *overrides(predictions)]
     for name, part in (targets or {}).items():
         if part["cases"]:
             hours = target_hours(predictions, part["cases"], cores)
@@ -335,3 +325,17 @@ def report(
                 f"on {cores} core(s) at most (the steady-state stop may end cases sooner)"
             )
     return "\n".join(lines) + "\n"
+
+
+def overrides(predictions: list[dict]) -> list[str]:
+    """One line per input a reduction replaced beyond its stated rule, in any case."""
+    seen: dict[str, dict] = {}
+    for p in predictions:
+        for o in p["overridden_inputs"]:
+            seen.setdefault(o["key"], o)
+    return [
+        f"{o['by']} replaces {key} = {o['configured']:.3g} ({o['reduced']:.3g} after the "
+        f"stiffness divisor) by {o['used']:.3g} (x {o['factor']:.3g}; recorded in run.json "
+        "under reductions.overridden_inputs)"
+        for key, o in seen.items()
+    ]
