@@ -9,7 +9,7 @@ study:
   preset: default
   description: >-
     Laptop scale: the study's extruder scaled to a 60 um outlet, only the tip
-    end of the screws modelled and flood-fed, stiffness divided by 1e6 with
+    end of the screws modelled, flood-fed and starting packed, stiffness divided by 1e6 with
     cohesion and gravity alike (the study's statics kept; its reduction fails
     the invariance check against the study's, docs/model.md), at most 4 screw
     revolutions.
@@ -164,8 +164,8 @@ reductions:
   notes: >-
     Stiffness divided by 1e6 (the study: 1e3) with CED and gravity scaled alike
     (static groups of the study kept; inertia x1000); AM and wall at most 25x BC's
-    modulus; screws cut to the 5 % nearest the die; flood-fed; die and filament
-    prefilled; at most 4 screw revolutions.
+    modulus; screws cut to the 5 % nearest the die; flood-fed; barrel and die start
+    packed as the case feeds them; at most 4 screw revolutions.
 
 geometry:
   lab_parameters: resources/extruder_lab.yaml
@@ -193,10 +193,16 @@ feed:
   batch_fill_fraction: 0.1
   # Sequential feeding (case B): segments per BC-then-AM cycle.
   sequential_cycle_segments: 10  # one cycle per screw revolution
-  # Prefill: start with a plug of premixed paste (volume fraction) in the die and
-  # filament ("die_and_filament") to shorten the filling transient, or "none"
-  # (the study: one pass into an empty extruder).
-  prefill: {region: die_and_filament, volume_fraction: 0.3}
+  # What a fresh start begins with (a reduction of the filling transient, recorded in
+  # run.json under reductions.initial_state). "extruder": barrel and die, less the
+  # screws, packed the way the case feeds them (simulate/initial_state.py: premixed for
+  # A, bands of one pitch per feeding cycle for B, one powder per screw for C-E), the
+  # filament tube empty: an empty extruder spends its first ~1.8 revolutions filling the
+  # screws before paste reaches the die (docs/model.md). 0.5: a jittered cubic lattice
+  # packs at most pi/6 = 0.52, near the feed's 0.55; the walls leave ~0.4 of the free
+  # volume filled. "die_and_filament": a premixed plug of this volume fraction in die and
+  # filament (the smoke preset); "none": the study's one pass into an empty extruder.
+  prefill: {region: extruder, volume_fraction: 0.5}
 
 simulation:
   rayleigh_fraction: 0.2  # the study: 20 % of the Rayleigh time

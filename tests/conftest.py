@@ -93,7 +93,12 @@ def plan_geometry() -> dict:
             "bc": {"block": [1e-5, 1e-4, -5e-5, 5e-5, 3e-4, 4e-4]},
         },
         "box": [-2e-4, 2e-4, -2e-4, 2e-4, -4e-4, 5e-4],
-        "volumes": {"free_volume": 2e-11},
+        "volumes": {
+            "free_volume": 2e-11,
+            "filament_volume": 5e-13,
+            "throat_area": 5e-8,
+            "screw_volume_in_throat": 1e-12,
+        },
         "scaled": {
             "screw_tip_diameter_cut": 2e-4,
             "screw_root_diameter_cut": 1e-4,

@@ -235,8 +235,11 @@ properties:
         additionalProperties: false
         required: [region, volume_fraction]
         properties:
-          region: {type: string, enum: [none, die_and_filament]}
-          volume_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.45}
+          region: {type: string, enum: [none, die_and_filament, extruder]}
+          # extruder: a cubic lattice, at most pi/6; die_and_filament: LIGGGHTS's insert/pack
+          volume_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.52}
+        if: {properties: {region: {const: die_and_filament}}}
+        then: {properties: {volume_fraction: {maximum: 0.45}}}
       fill_time: {$ref: "#/$defs/positive"}
       packing_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.74}
       velocity: {$ref: "#/$defs/nonnegative"}

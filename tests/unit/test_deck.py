@@ -110,6 +110,7 @@ def test_reductions_are_reported(default_config, plan_geometry):
 
 
 def test_prefill_plug_fits_die_and_filament(default_config, plan_geometry):
+    default_config["feed"]["prefill"] = {"region": "die_and_filament", "volume_fraction": 0.3}
     plan = _plan(default_config, plan_geometry, "side_by_side")
     cyl = plan["prefill"]["cylinder"]
     assert cyl["radius"] < plan_geometry["filament"]["radius"]

@@ -14,6 +14,8 @@ from __future__ import annotations
 from cathode_dem.simulate.materials import pair_map
 from cathode_dem.vocabulary import ATOM_TYPES, MATERIAL_TYPES, PARTICLE_TYPES
 
+#: The packed initial state's data file in the work folder (``initial_state``).
+INITIAL_STATE_FILE = "initial_state.data"
 PAIR_STYLE = "model hertz tangential history cohesion sjkr rolling_friction cdt"
 #: Column names of the deck's thermo output, in order (parsed by ``liggghts_log``).
 THERMO_COLUMNS = (
@@ -86,10 +88,13 @@ def render_deck(plan: dict) -> str:
     """The complete LIGGGHTS input of one case (see module docstring for its variables)."""
     box = " ".join(deck_number(v) for v in plan["box"])
     mat = plan["materials"]
+    prefill = plan["prefill"]
+    packed = prefill is not None and prefill["region"] == "extruder"
     lines = [
         f"# LIGGGHTS deck of case {plan['case']} (study {plan['study']}), from its plan.json",
         "# variables: resume restart_in upto restart_out snapshot_out feed_am feed_bc",
-        "# a fresh start (resume 0) may prefill the die and filament before feeding starts",
+        "# a fresh start (resume 0) may begin from a packed extruder (read from its data",
+        "# file) or prefill the die and filament before feeding starts",
         "atom_modify map array",
         'if "${resume} == 0" then &',
         '  "atom_style granular" &',
@@ -97,8 +102,11 @@ def render_deck(plan: dict) -> str:
         '  "newton off" &',
         '  "units si" &',
         f'  "processors {plan["processors"]}" &',
-        f'  "region domain block {box} units box" &',
-        '  "create_box 3 domain" &',
+        *(
+            [f'  "read_data {INITIAL_STATE_FILE}" &']
+            if packed
+            else [f'  "region domain block {box} units box" &', '  "create_box 3 domain" &']
+        ),
         "else &",
         '  "read_restart ${restart_in}" &',
         '  "newton off"',
@@ -151,8 +159,7 @@ def render_deck(plan: dict) -> str:
             f'  "variable in_{key} equal 0.0" &',
             f'  "variable n_in_{key} equal 0"',
         ]
-    prefill = plan["prefill"]
-    if prefill:
+    if prefill and not packed:
         c = prefill["cylinder"]
         lines.append(
             f"region prefill cylinder z {deck_number(c['x'])} {deck_number(c['y'])} "
@@ -161,7 +168,16 @@ def render_deck(plan: dict) -> str:
         )
     for ptype in ("AM", "BC"):
         key = ptype.lower()
-        if prefill:
+        if packed:
+            # the packed particles count as prefilled once, after the first thermo row
+            lines += [
+                'if "${resume} == 0" then &',
+                f'  "variable n_read_{key} equal count({key})" &',
+                f'  "variable n_pre_{key} equal (step>0)*${{n_read_{key}}}" &',
+                "else &",
+                f'  "variable n_pre_{key} equal 0"',
+            ]
+        elif prefill:
             lines += [
                 'if "${resume} == 0" then &',
                 f'  "fix prefill_{key} {key} insert/pack seed {plan["seeds"][ptype][3]} '

@@ -160,6 +160,8 @@ def write_case_outputs(
     final = snaps[-1]
     reductions = dict(plan["reductions"])
     reductions["measured_in_final_state"] = mean_overlap(final)
+    if progress.get("initial_state"):  # what the packed start really held
+        reductions["initial_state"] = {**reductions["initial_state"], **progress["initial_state"]}
     record = {
         "case": plan["case"],
         "study": plan["study"],

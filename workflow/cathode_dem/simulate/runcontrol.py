@@ -35,6 +35,8 @@ from pathlib import Path
 from cathode_dem.io import read_json, write_json
 from cathode_dem.properties import structure
 from cathode_dem.simulate import (
+    deck,
+    initial_state,
     liggghts_log,
     outputs,
     restarts,
@@ -126,6 +128,9 @@ class CaseRun:
                         "resuming after segment %d of a previous run",
                         len(progress["segments"]) - 1,
                     )
+                    return progress
+                progress["initial_state"] = self._write_initial_state(mesh_dir)
+                write_json(self.progress_path, progress)
                 return progress
             log.info("deck or meshes changed since the previous run: starting over")
         for sub in ("restart", "dumps", "logs"):
@@ -133,8 +138,39 @@ class CaseRun:
                 if f.is_file():
                     f.unlink()
         progress = {"fingerprint": fp, "segments": []}
+        progress["initial_state"] = self._write_initial_state(mesh_dir)
         write_json(self.progress_path, progress)
         return progress
+
+    def _write_initial_state(self, mesh_dir: Path) -> dict | None:
+        """Write the packed extruder a fresh start reads, if the plan asks for one (seeded).
+
+        Returns what it packed (counts, solid fraction and AM volume fraction of the
+        modelled free volume), for run.json.
+        """
+        prefill = self.plan["prefill"]
+        if prefill is None or prefill["region"] != "extruder":
+            return None
+        state = initial_state.packed_state(
+            mesh_dir, prefill, self.plan["materials"], self.plan["seeds"]["AM"][3]
+        )
+        initial_state.write_data_file(
+            self.workdir / deck.INITIAL_STATE_FILE,
+            state,
+            self.plan["box"],
+            f"case {self.plan['case']} packed as it is fed ({prefill['layout']['feeding']})",
+        )
+        packed = initial_state.summary(state, self.plan["free_volume"])
+        log.info(
+            "initial state: %d AM and %d BC particles packed in barrel and die (%s layout), "
+            "solid fraction %.3f, AM volume fraction %.3f",
+            packed["particles"]["AM"],
+            packed["particles"]["BC"],
+            prefill["layout"]["feeding"],
+            packed["solid_fraction"],
+            packed["am_volume_fraction"],
+        )
+        return packed
 
     def drop_damaged_restarts(self, progress: dict) -> None:
         """Forget the newest segments whose restart file is missing or damaged.

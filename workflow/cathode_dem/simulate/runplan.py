@@ -228,7 +228,14 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
             "AM": [_seed(study["seed"], k) for k in (1, 2, 3, 4)],
             "BC": [_seed(study["seed"], k) for k in (5, 6, 7, 8)],
         },
-        "prefill": _prefill(feed_cfg["prefill"], geometry, formulation),
+        "prefill": _prefill(
+            feed_cfg["prefill"],
+            geometry,
+            formulation,
+            strategy,
+            feed,
+            (feed_cfg["sequential_cycle_segments"], sim_cfg["segment_revolutions"]),
+        ),
         "steady_state": config["steady_state"],
         "lost_fraction_limit": sim_cfg["lost_fraction_limit"],
         "snapshot_every_segments": sim_cfg["snapshot_every_segments"],
@@ -240,20 +247,69 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
             max(f["velocity"] for f in feed.values()),
         ),
     }
+    plan["reductions"]["initial_state"] = initial_state_record(plan["prefill"])
     return plan
 
 
-def _prefill(cfg: dict, geometry: dict, formulation) -> dict | None:
-    """A plug of premixed paste in the die and filament at the start, or None.
+def initial_state_record(prefill: dict | None) -> dict:
+    """What a fresh start begins with, as run.json states it under ``reductions``."""
+    if prefill is None:
+        return {"region": "none", "what": "an empty extruder, as the study started"}
+    if prefill["region"] == "extruder":
+        return {
+            "region": "extruder",
+            "lattice_solid_fraction": prefill["volume_fraction"],
+            "layout": prefill["layout"]["feeding"],
+            "what": "barrel and die, less the screws, packed the way the case feeds them; "
+            "the filament tube empty. Skips the study's filling transient: the screws "
+            "convey a filled channel from the first step",
+        }
+    return {
+        "region": prefill["region"],
+        "solid_fraction": sum(prefill["volume_fraction"].values()),
+        "layout": "premix",
+        "what": "a premixed plug in the die and filament tube; the screws start empty",
+    }
 
-    It shortens the filling transient; the cylinder has the outlet radius (it
-    fits inside the converging die) and spans filament and die.
+
+def _prefill(
+    cfg: dict, geometry: dict, formulation, strategy: str, feed: dict, cycle: tuple[int, float]
+) -> dict | None:
+    """The particles a fresh start begins with, or None (an empty extruder, the study's start).
+
+    ``die_and_filament``: a plug of premixed paste in the die and filament tube (a cylinder
+    of the outlet radius, which fits inside the converging die), inserted by LIGGGHTS.
+    ``extruder``: the modelled free volume (barrel and die, less the screws) packed the way
+    the case feeds it (``initial_state``), read by LIGGGHTS from a data file; the filament
+    tube starts empty. ``cycle``: a sequential feed's segments per cycle and revolutions
+    per segment.
     """
     if cfg["region"] == "none":
         return None
-    fil = geometry["filament"]
     scaled = geometry["scaled"]
     phi = cfg["volume_fraction"]
+    if cfg["region"] == "extruder":
+        box = geometry["box"]
+        layout: dict = {"feeding": strategy}
+        if strategy == "sequential":
+            # one feeding cycle lays one band per pitch conveyed in its revolutions
+            segments, segment_revolutions = cycle
+            layout.update(
+                band_period=scaled["pitch_cut"] * segments * segment_revolutions,
+                bc_share=time_share(segments, "BC", formulation),
+                z_reference=scaled["z_outlet"],
+            )
+        elif strategy == "side_by_side":
+            block = feed["AM"]["block"]
+            layout["am_side_x"] = 0.5 * (block[0] + block[1])
+        return {
+            "region": "extruder",
+            "volume_fraction": phi,
+            "am_volume_fraction": formulation.am_volume_fraction,
+            "layout": layout,
+            "box": [*box[:4], scaled["z_outlet"], scaled["z_throat_bottom"]],
+        }
+    fil = geometry["filament"]
     return {
         "region": cfg["region"],
         "cylinder": {
