@@ -283,12 +283,13 @@ properties:
 limits:
   machine: laptop  # which ceilings apply: laptop or cluster
   laptop:
-    # ~2 GB of LIGGGHTS memory (~2 kB per particle); at 2e6 particle-steps/s each step
-    # takes 0.5 s. The default holds 4.7e4 particles, smoke 7.4e4.
+    # ~2 GB of LIGGGHTS memory (~2 kB per particle); at 1.3e6 particle-steps/s each step
+    # takes 0.8 s. The default holds 8.9e4 particles with its feed layer, smoke 1.2e5.
     particles: 1.0e+6
-    # About a day of one core at the measured 1.8-3.5e6 particle-steps/s. The default's
-    # slowest case (E, 50 rpm, 4 revolutions) predicts 7.9e10; 8 revolutions 1.6e11.
-    particle_steps: 2.0e+11
+    # About four days of one core at the measured 1.3e6 particle-steps/s of a filled
+    # extruder. The default's slowest case (E, 50 rpm, 4 revolutions) predicts 1.5e11;
+    # 8 revolutions 3.0e11.
+    particle_steps: 5.0e+11
     # About a day at the ~200 steps/s LIGGGHTS ran the smoke cases with a few thousand
     # particles (moving meshes cost per step whatever the particle count); default E 1.7e6.
     steps: 2.0e+7
