@@ -4,7 +4,7 @@ A cohesive AM/BC plug is pushed by a piston at the case-C screw flight-tip speed
 through a converging die into the filament, once at each preset's reduction
 (same plug, same physical times); the filament-section metrics of the study
 (porosity, BC-BC coordination number, AM-AM RDF peak) must agree within 10 %.
-The logic is the subpackage ``cathode_dem.simulate.invariance``; this script parses arguments,
+The logic is the subpackage ``cathode_dem.invariance``; this script parses arguments,
 writes the JSON and prints a Markdown table (for docs/model.md) to stdout. Progress goes to
 stderr.
 
@@ -40,7 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow"))
 
 from cathode_dem.config import deep_merge  # noqa: E402
-from cathode_dem.simulate.invariance import check, report  # noqa: E402
+from cathode_dem.invariance import check, report  # noqa: E402
 
 
 def load_overlays(paths: list[Path]) -> dict:

@@ -20,8 +20,7 @@ import numpy as np
 import pytest
 import yaml
 from cathode_dem.config import preset_configs
-from cathode_dem.io import read_json
-from cathode_dem.simulate.invariance import (
+from cathode_dem.invariance import (
     analysis,
     check,
     configuration,
@@ -29,6 +28,7 @@ from cathode_dem.simulate.invariance import (
     meshes,
     report,
 )
+from cathode_dem.io import read_json
 from cathode_dem.simulate.materials import pair_map
 
 from tests.conftest import ROOT

@@ -14,8 +14,7 @@ from typing import Any
 import numpy as np
 
 from cathode_dem.config import deep_merge, preset_configs
-from cathode_dem.io import write_json
-from cathode_dem.simulate.invariance.analysis import (
+from cathode_dem.invariance.analysis import (
     CONTACT_TOLERANCE,
     MAX_BC_WITHOUT_CONTACT,
     MIN_SOLID_FRACTION,
@@ -23,15 +22,15 @@ from cathode_dem.simulate.invariance.analysis import (
     criteria,
     piston_pressure,
 )
-from cathode_dem.simulate.invariance.configuration import (
+from cathode_dem.invariance.configuration import (
     PROTOCOLS,
     Protocol,
     piston_speed,
     run_settings,
 )
-from cathode_dem.simulate.invariance.decks import render_motion_deck, write_data
-from cathode_dem.simulate.invariance.meshes import die_meshes, simulation_box, write_meshes
-from cathode_dem.simulate.invariance.running import (
+from cathode_dem.invariance.decks import render_motion_deck, write_data
+from cathode_dem.invariance.meshes import die_meshes, simulation_box, write_meshes
+from cathode_dem.invariance.running import (
     Progress,
     fresh_run_folder,
     prepare_plug,
@@ -39,6 +38,7 @@ from cathode_dem.simulate.invariance.running import (
     read_die_dump,
     run_liggghts,
 )
+from cathode_dem.io import write_json
 
 #: The metrics whose agreement decides the check, and the tolerance (relative).
 DECIDING_METRICS = ("porosity", "bc_bc_coordination", "am_am_rdf_peak")

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from cathode_dem.invariance.configuration import Protocol
+from cathode_dem.invariance.meshes import Z_OFFSET
 from cathode_dem.io import write_text
 from cathode_dem.simulate.deck import PAIR_STYLE, deck_number, physics_lines
-from cathode_dem.simulate.invariance.configuration import Protocol
-from cathode_dem.simulate.invariance.meshes import Z_OFFSET
 from cathode_dem.vocabulary import ATOM_TYPES
 
 #: LIGGGHTS seeds (primes > 10000).
@@ -145,7 +145,7 @@ def write_data(path: Path, snap: dict, box: list[float], densities: dict[str, fl
     die's coordinates (die exit at z = 0), ``box`` in LIGGGHTS's."""
     density = {ATOM_TYPES[k]: v for k, v in densities.items()}
     lines = [
-        "LIGGGHTS data file: the compacted plug (cathode_dem.simulate.invariance)",
+        "LIGGGHTS data file: the compacted plug (cathode_dem.invariance)",
         "",
         f"{len(snap['id'])} atoms",
         "3 atom types",

@@ -15,20 +15,20 @@ from pathlib import Path
 
 import numpy as np
 
-from cathode_dem.simulate import liggghts_log
-from cathode_dem.simulate.invariance.analysis import AM_TYPE, BC_TYPE, overlaps, solid_fraction
-from cathode_dem.simulate.invariance.configuration import Protocol
-from cathode_dem.simulate.invariance.decks import (
+from cathode_dem.invariance.analysis import AM_TYPE, BC_TYPE, overlaps, solid_fraction
+from cathode_dem.invariance.configuration import Protocol
+from cathode_dem.invariance.decks import (
     render_insertion_deck,
     render_motion_deck,
     write_data,
 )
-from cathode_dem.simulate.invariance.meshes import (
+from cathode_dem.invariance.meshes import (
     Z_OFFSET,
     die_meshes,
     simulation_box,
     write_meshes,
 )
+from cathode_dem.simulate import liggghts_log
 from cathode_dem.simulate.snapshots import read_dump
 
 #: Where progress lines go: one call per line.

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from cathode_dem.simulate.invariance.check import DECIDING_METRICS, TOLERANCE
+from cathode_dem.invariance.check import DECIDING_METRICS, TOLERANCE
 
 
 def _fmt(v: Any, digits: int = 3) -> str:

@@ -9,9 +9,9 @@ from collections.abc import Callable
 import numpy as np
 from scipy.spatial import cKDTree
 
+from cathode_dem.invariance.configuration import Die, Protocol
 from cathode_dem.properties.contacts import contact_pairs, coordination_numbers, partial_rdfs
 from cathode_dem.section.filament import extract_section
-from cathode_dem.simulate.invariance.configuration import Die, Protocol
 from cathode_dem.vocabulary import ATOM_TYPES
 
 #: The study's "dense suspension flow": (almost) every BC particle touches another,

@@ -11,7 +11,7 @@ import numpy as np
 from cathode_dem.geometry.meshcheck import Mesh, check_mesh
 from cathode_dem.geometry.meshes import fan, grid_faces, oriented
 from cathode_dem.geometry.stl import stl_text
-from cathode_dem.simulate.invariance.configuration import Die
+from cathode_dem.invariance.configuration import Die
 
 #: LIGGGHTS rejects a mesh whose coordinates span less than 1e-4 (all components
 #: together): the die exit sits at this height in LIGGGHTS's coordinates, and every
