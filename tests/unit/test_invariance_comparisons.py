@@ -1,0 +1,122 @@
+"""The comparison check's arithmetic (``invariance.comparisons``) on inputs whose answer is known.
+
+Each case is built so that a wrong sign, a wrong spread or a wrong verdict fails:
+kept, not kept (sign flip, too large, too small), undecided (study difference within
+two spreads, or one seed only), the factor-2 boundaries and the largest kept divisor.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from cathode_dem.invariance import comparisons as cmp
+
+
+def s(*values):
+    return cmp.summarize(values)
+
+
+def test_summary_is_mean_sd_over_seeds_and_standard_error() -> None:
+    summary = s(1.0, 2.0, 3.0)
+    assert summary.mean == 2.0
+    assert summary.sd == pytest.approx(1.0)  # ddof 1
+    assert summary.sem == pytest.approx(1.0 / math.sqrt(3))
+    assert summary.n == 3
+    # None and non-finite values are left out, not counted as zero
+    assert s(1.0, None, 3.0, math.nan).mean == 2.0 and s(1.0, None, 3.0).n == 2
+    one = s(5.0)
+    assert one.mean == 5.0 and one.sd is None and one.sem is None
+    assert s().mean is None and s(None).n == 0
+
+
+def test_difference_is_first_minus_second_with_the_standard_error_of_the_difference() -> None:
+    high, low = s(0.60, 0.62, 0.64), s(0.80, 0.82, 0.84)
+    d = cmp.difference(high, low)
+    assert d.value == pytest.approx(-0.20)  # high minus low: negative here
+    assert d.spread == pytest.approx(math.hypot(high.sem, low.sem))
+    assert d.decided
+    assert cmp.difference(low, high).value == pytest.approx(+0.20)
+
+
+def test_a_difference_below_twice_its_spread_is_undecided() -> None:
+    # spread 0.1 exactly: |d| = 0.19 undecided, 0.2 decided (boundary included), 0.21 decided
+    assert not cmp.is_decided(0.19, 0.1)
+    assert cmp.is_decided(0.2, 0.1)
+    assert cmp.is_decided(-0.21, 0.1)
+    assert not cmp.is_decided(0.0, 0.0)
+    assert not cmp.is_decided(0.5, None)
+    noisy = cmp.difference(s(1.0, 2.0, 3.0), s(1.5, 2.5, 3.5))  # -0.5 vs spread ~0.82
+    assert noisy.value == pytest.approx(-0.5) and not noisy.decided
+
+
+STUDY = cmp.Difference(value=-0.2, spread=0.02, decided=True)
+
+
+def candidate(value: float) -> cmp.Difference:
+    return cmp.Difference(value=value, spread=0.5, decided=False)  # its own spread is not used
+
+
+@pytest.mark.parametrize(
+    ("value", "expected", "ratio"),
+    [
+        (-0.2, cmp.KEPT, 1.0),
+        (-0.1, cmp.KEPT, 0.5),  # factor 2 smaller: boundary, kept
+        (-0.4, cmp.KEPT, 2.0),  # factor 2 larger: boundary, kept
+        (-0.0999, cmp.NOT_KEPT, 0.4995),
+        (-0.4001, cmp.NOT_KEPT, 2.0005),
+        (+0.2, cmp.NOT_KEPT, -1.0),  # same size, sign flipped
+        (+0.05, cmp.NOT_KEPT, -0.25),
+        (0.0, cmp.NOT_KEPT, 0.0),
+    ],
+)
+def test_verdict_against_a_decided_study_difference(value, expected, ratio) -> None:
+    out = cmp.verdict(STUDY, candidate(value))
+    assert out["verdict"] == expected, out
+    assert out["ratio"] == pytest.approx(ratio)
+
+
+def test_sign_flip_is_not_kept_for_a_positive_study_difference_too() -> None:
+    study = cmp.Difference(value=+0.3, spread=0.01, decided=True)
+    assert cmp.verdict(study, candidate(+0.3))["verdict"] == cmp.KEPT
+    flipped = cmp.verdict(study, candidate(-0.3))
+    assert flipped["verdict"] == cmp.NOT_KEPT and "sign" in flipped["reason"]
+
+
+def test_undecided_when_the_study_difference_is_not_decided() -> None:
+    # the candidate agrees perfectly, but the study's difference is noise: undecided
+    study = cmp.difference(s(1.0, 2.0, 3.0), s(1.5, 2.5, 3.5))
+    assert not study.decided
+    same = cmp.Difference(study.value, 0.0, True)
+    assert cmp.verdict(study, same)["verdict"] == cmp.UNDECIDED
+    # one seed: no spread, never decided, whatever the size
+    single = cmp.difference(s(0.6), s(0.8))
+    assert single.value == pytest.approx(-0.2) and single.spread is None
+    out = cmp.verdict(single, candidate(-0.2))
+    assert out["verdict"] == cmp.UNDECIDED and "fewer than two seeds" in out["reason"]
+    # a decided study but no candidate value: undecided, not kept
+    assert cmp.verdict(STUDY, cmp.Difference(None, None, False))["verdict"] == cmp.UNDECIDED
+
+
+def test_verdicts_from_seed_values_end_to_end() -> None:
+    """High minus low from per-seed values: the study's difference is clearly negative."""
+    study = cmp.difference(s(0.64, 0.65, 0.63), s(0.82, 0.81, 0.83))  # -0.18
+    kept = cmp.difference(s(0.40, 0.41, 0.39), s(0.50, 0.49, 0.51))  # -0.10 (ratio 0.56)
+    flipped = cmp.difference(s(0.47, 0.46, 0.48), s(0.44, 0.45, 0.43))  # +0.03
+    small = cmp.difference(s(0.50, 0.51, 0.49), s(0.55, 0.56, 0.54))  # -0.05 (ratio 0.28)
+    result = cmp.judge(study, {1e4: kept, 1e5: small, 1e6: flipped})
+    verdicts = {d: c["verdict"] for d, c in result["candidates"].items()}
+    assert verdicts == {1e4: cmp.KEPT, 1e5: cmp.NOT_KEPT, 1e6: cmp.NOT_KEPT}
+    assert result["candidates"][1e6]["reason"].startswith("sign")
+    assert result["largest_kept_divisor"] == 1e4
+    assert result["kept_up_to"] == 1e4
+    assert result["study"]["value"] == pytest.approx(-0.18)
+
+
+def test_largest_kept_divisor_and_kept_up_to() -> None:
+    verdicts = {1e4: cmp.KEPT, 3e4: cmp.NOT_KEPT, 1e5: cmp.KEPT, 1e6: cmp.NOT_KEPT}
+    assert cmp.largest_kept_divisor(verdicts) == 1e5  # the largest that keeps it
+    assert cmp.kept_up_to(verdicts) == 1e4  # every divisor up to it keeps it
+    assert cmp.largest_kept_divisor({1e4: cmp.UNDECIDED, 1e5: cmp.NOT_KEPT}) is None
+    assert cmp.kept_up_to({1e4: cmp.NOT_KEPT, 1e5: cmp.KEPT}) is None
+    assert cmp.kept_up_to({1e5: cmp.KEPT, 1e4: cmp.KEPT}) == 1e5  # order of the mapping
