@@ -19,6 +19,7 @@ include: "rules/simulate.smk"
 include: "rules/section.smk"
 include: "rules/properties.smk"
 include: "rules/figures.smk"
+include: "rules/invariance.smk"
 
 
 # Quick bookkeeping rules run beside snakemake, not as cluster jobs.
@@ -29,6 +30,10 @@ localrules:
     properties_table,
     properties_summary,
     run_summary,
+    invariance,
+    invariance_quick,
+    invariance_speed,
+    invariance_check,
 
 
 rule all:

@@ -231,6 +231,45 @@ properties:
   # acceptable resolution (properties JSON: coarsest_within_tolerance) may have.
   resolution_tolerance: 0.05
 
+# The reduction check (docs/model.md, "The invariance check"; rules/invariance.smk):
+# targets outside `all` (`snakemake --cores 2 invariance`, `invariance_quick`,
+# `invariance_speed`) that write results/invariance/<protocol>/, whatever the preset,
+# because they compare the default preset's reductions with the paper preset's. Plugs
+# that differ only in their random packing (seed) are pushed through a die at the
+# study's reduction (paper preset) and at the default's with other stiffness
+# divisors; each comparison (high minus low cohesion; case E's tip speed minus C's)
+# is judged against the study's, with its spread over the seeds.
+invariance:
+  protocols:
+    full:
+      # Three packings per reduction and cohesion set: the fewest that give a standard
+      # deviation over seeds. Seed 0 is the packing of the earlier single-plug checks.
+      seeds: [0, 1, 2]
+      # Candidate stiffness divisors beside the default's own (always swept): where the
+      # earlier sweep (docs/model.md) saw the differences move. Below 1e4 a run costs
+      # about as much as the paper run (steps grow as 1/sqrt(divisor)).
+      divisors: [1.0e+4, 3.0e+4, 1.0e+5]
+    quick:
+      # The quick protocol's ~900-particle plug: a few minutes on 2 cores.
+      seeds: [0, 1, 2]
+      divisors: [1.0e+5]
+    test:
+      # The test suite's smallest plug (tests/integration/test_invariance_comparisons.py):
+      # two seeds, the fewest with a spread, and no candidate beside the default's.
+      seeds: [0, 1]
+      divisors: []
+  speed:
+    # The speed comparison: the same plug pushed at the flight-tip speed of slow_case
+    # minus at fast_case's (config/cases.tsv: E at 50 rpm, C at 500 rpm; both must have
+    # the same cohesion set, which the comparison uses).
+    fast_case: C
+    slow_case: E
+    # Stroke of the speed comparison's runs, a fraction of the protocol's stroke (both
+    # speeds alike; recorded in every run): at the study's reduction a run at E's speed
+    # takes ten times the steps of C's. 1.0: the cohesion check's stroke, whose C runs it
+    # shares; a shorter stroke pushes less paste into the filament section.
+    stroke_fraction: 1.0
+
 # What one case may cost, checked before any job from each case's run plan (the
 # geometry's dimensions without meshes): `snakemake -n` prints every prediction and
 # a case above a ceiling is refused with its prediction and the keys it comes from.

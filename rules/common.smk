@@ -10,6 +10,7 @@ from cathode_dem.config import (
     section_end_margin,
     validate,
 )
+from cathode_dem.invariance import jobs as invariance_jobs
 from cathode_dem.io import DamagedFileError
 from cathode_dem.simulate.runplan import PLAN_CONFIG_KEYS, cluster_request
 from cathode_dem.stage import describe_damage
@@ -52,3 +53,33 @@ def simulate_request(input, attempt):
         return cluster_request(input.plan, attempt)
     except DamagedFileError as err:
         raise WorkflowError(describe_damage(err, config)) from None
+
+
+# The reduction check (rules/invariance.smk): its folder, wildcards and job inputs.
+INV = invariance_jobs.RESULTS
+
+
+wildcard_constraints:
+    protocol="full|quick|test",
+    cohesion="low|high",
+    reduction=r"paper|D[0-9.e+-]+",
+    drive=r"[A-Za-z0-9]+_[0-9.]+um",
+    seed=r"[0-9]+",
+    comparison="cohesion|speed",
+
+
+def invariance_key(wildcards):
+    """What a plug or run depends on in config: a change reruns it (params trigger)."""
+    return invariance_jobs.job_key(
+        Path.cwd(),
+        wildcards.protocol,
+        wildcards.cohesion,
+        wildcards.get("reduction"),
+        wildcards.get("drive"),
+    )
+
+
+def invariance_runs(wildcards):
+    return invariance_jobs.check_runs(
+        Path.cwd(), config["invariance"], wildcards.protocol, wildcards.comparison
+    )

@@ -3,7 +3,8 @@ description: Configuration of the extrusion study (SI units). Presets overlay co
 type: object
 additionalProperties: false
 required: [study, cases, sweeps, formulation, materials, contact, cohesion, reductions, geometry,
-           feed, simulation, steady_state, section, structure, properties, limits, figures]
+           feed, simulation, steady_state, section, structure, properties, invariance, limits,
+           figures]
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
   nonnegative: {type: number, minimum: 0}
@@ -39,6 +40,22 @@ $defs:
       diameter: {$ref: "#/$defs/positive"}
       youngs_modulus: {$ref: "#/$defs/positive"}
       poisson_ratio: {type: number, minimum: 0, maximum: 0.5}
+  invariance_protocol:
+    type: object
+    additionalProperties: false
+    required: [seeds, divisors]
+    properties:
+      seeds:
+        description: packing seeds (plug realizations); two or more give a spread
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0, maximum: 1000}
+      divisors:
+        description: candidate stiffness divisors swept beside the default preset's own
+        type: array
+        uniqueItems: true
+        items: {type: number, minimum: 1, maximum: 1.0e+9}
   case_list:
     type: array
     items: {type: string}
@@ -225,6 +242,35 @@ properties:
           - {type: "null"}
           - {type: array, minItems: 2, maxItems: 4, items: {type: number, minimum: 1, maximum: 64}}
       resolution_tolerance: {type: number, exclusiveMinimum: 0, maximum: 1}
+  invariance:
+    description: >-
+      The reduction check (rules/invariance.smk, targets outside `all`): packing seeds and
+      candidate stiffness divisors per protocol, and the speed comparison's cases and stroke.
+    type: object
+    additionalProperties: false
+    required: [protocols, speed]
+    properties:
+      protocols:
+        description: One entry per protocol of cathode_dem.invariance.configuration.PROTOCOLS.
+        type: object
+        additionalProperties: false
+        required: [full, quick, test]
+        properties:
+          full: {$ref: "#/$defs/invariance_protocol"}
+          quick: {$ref: "#/$defs/invariance_protocol"}
+          test: {$ref: "#/$defs/invariance_protocol"}
+      speed:
+        type: object
+        additionalProperties: false
+        required: [fast_case, slow_case, stroke_fraction]
+        properties:
+          fast_case: {type: string, description: "case whose flight-tip speed is subtracted"}
+          slow_case: {type: string, description: "case whose flight-tip speed it is subtracted from"}
+          stroke_fraction:
+            description: stroke of the speed comparison's runs, as a fraction of the protocol's
+            type: number
+            exclusiveMinimum: 0
+            maximum: 1
   limits:
     type: object
     additionalProperties: false

@@ -10,6 +10,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from cathode_dem.invariance.configuration import Die, Protocol
+from cathode_dem.properties import transport, voxels
 from cathode_dem.properties.contacts import contact_pairs, coordination_numbers, partial_rdfs
 from cathode_dem.section.filament import extract_section
 from cathode_dem.vocabulary import ATOM_TYPES
@@ -21,6 +22,14 @@ MIN_SOLID_FRACTION = 0.5
 #: Gap accepted as a contact, as a fraction of r_i + r_j (config properties.contact_tolerance).
 CONTACT_TOLERANCE = 0.02
 AM_TYPE, BC_TYPE = ATOM_TYPES["AM"], ATOM_TYPES["BC"]
+#: The Monte-Carlo and RDF reference points of plug ``k`` use the generator seeds of
+#: plug 0 plus ``k * RNG_STRIDE``.
+RNG_STRIDE = 100
+
+
+def rng_seed(base: int, seed: int = 0) -> int:
+    """The generator seed ``base`` of plug ``seed``."""
+    return base + RNG_STRIDE * seed
 
 
 def solid_fraction(
@@ -158,22 +167,63 @@ def am_am_rdf(section: dict, d_am: float, n_ref: int, seed: int) -> dict:
     }
 
 
-def analyse(snap: dict, settings: dict, protocol: Protocol, z_piston: float) -> dict:
-    """Metrics of a state with the piston at ``z_piston``: filament section, criterion, overlaps."""
-    die = protocol.die
-    d_am = settings["materials"]["diameter"]["AM"]
-    x, radius, types = snap["x"], snap["radius"], np.asarray(snap["type"])
-    z = x[:, 2]
-    in_die = (z >= -die.filament_length) & (z <= z_piston)
+def filament_section(snap: dict, die: Die, d_am: float) -> tuple[dict, dict]:
+    """The particles of the filament section (``section.filament.extract_section``, ends
+    one AM diameter inside the tube's) and the tube as a section cylinder."""
     cylinder = {
         "origin": [0.0, 0.0, 0.0],
         "axis": [0.0, 0.0, -1.0],
         "radius": die.r_outlet,
         "length": die.filament_length,
     }
-    particles = {"ids": snap["id"], "types": types, "x": x, "v": snap["v"], "radius": radius}
+    particles = {
+        "ids": snap["id"],
+        "types": np.asarray(snap["type"]),
+        "x": snap["x"],
+        "v": snap["v"],
+        "radius": snap["radius"],
+    }
     section = extract_section(particles, cylinder, d_am)
     section["cylinder_radius"] = die.r_outlet
+    return section, cylinder
+
+
+def solid_percolation(snap: dict, settings: dict, die: Die, voxels_per_bc_diameter: float) -> dict:
+    """Axial solid percolation of the filament section on the properties stage's voxel grid:
+    the share of solid (AM or BC) voxels in face-connected clusters that touch both ends
+    (``transport.percolating_mask``); 0 when no solid path joins them."""
+    d = settings["materials"]["diameter"]
+    section, cylinder = filament_section(snap, die, d["AM"])
+    out: dict = {
+        "solid_percolating_fraction": None,
+        "voxels_per_bc_diameter": voxels_per_bc_diameter,
+    }
+    if section["n_selected"] == 0:
+        return out
+    try:
+        grid = voxels.voxelize(section, cylinder, voxels_per_bc_diameter, d["BC"])
+    except ValueError as err:  # a section shorter than a particle
+        return {**out, "note": str(err)}
+    solid = (grid.labels == voxels.AM) | (grid.labels == voxels.BC)
+    spanning = transport.percolating_mask(solid)
+    n_solid = int(solid.sum())
+    out.update(
+        solid_percolating_fraction=float(spanning.sum() / n_solid) if n_solid else None,
+        solid_voxels=n_solid,
+        voxel_size=grid.voxel_size,
+    )
+    return out
+
+
+def analyse(snap: dict, settings: dict, protocol: Protocol, z_piston: float, seed: int = 0) -> dict:
+    """Metrics of a state with the piston at ``z_piston``: filament section, criterion, overlaps
+    (``seed``: the plug's, for the Monte-Carlo points)."""
+    die = protocol.die
+    d_am = settings["materials"]["diameter"]["AM"]
+    x, radius, types = snap["x"], snap["radius"], np.asarray(snap["type"])
+    z = x[:, 2]
+    in_die = (z >= -die.filament_length) & (z <= z_piston)
+    section, cylinder = filament_section(snap, die, d_am)
     lo, hi = section["axial_range"]
     n_mc, r_f, r_b = protocol.monte_carlo_points, die.r_outlet, die.r_barrel
 
@@ -186,12 +236,28 @@ def analyse(snap: dict, settings: dict, protocol: Protocol, z_piston: float) -> 
     def in_upper(p: np.ndarray) -> np.ndarray:
         return np.hypot(p[:, 0], p[:, 1]) <= die.radius_at(p[:, 2])
 
-    sec = solid_fraction(x, radius, types, in_section, [-r_f, -r_f, -hi], [r_f, r_f, -lo], n_mc, 11)
+    sec = solid_fraction(
+        x, radius, types, in_section, [-r_f, -r_f, -hi], [r_f, r_f, -lo], n_mc, rng_seed(11, seed)
+    )
     tube = solid_fraction(
-        x, radius, types, in_filament, [-r_f, -r_f, -die.filament_length], [r_f, r_f, 0.0], n_mc, 12
+        x,
+        radius,
+        types,
+        in_filament,
+        [-r_f, -r_f, -die.filament_length],
+        [r_f, r_f, 0.0],
+        n_mc,
+        rng_seed(12, seed),
     )
     upper = solid_fraction(
-        x, radius, types, in_upper, [-r_b, -r_b, 0.0], [r_b, r_b, z_piston], n_mc, 13
+        x,
+        radius,
+        types,
+        in_upper,
+        [-r_b, -r_b, 0.0],
+        [r_b, r_b, z_piston],
+        n_mc,
+        rng_seed(13, seed),
     )
     section_volume = math.pi * r_f**2 * (hi - lo)
     centre_sf = float(np.sum(4.0 / 3.0 * math.pi * section["radius"] ** 3) / section_volume)
@@ -227,7 +293,7 @@ def analyse(snap: dict, settings: dict, protocol: Protocol, z_piston: float) -> 
     if n_counted > 1:
         values = np.repeat(np.arange(len(bc_numbers)), bc_numbers)
         coord_std = float(values.std(ddof=1) / math.sqrt(len(values)))
-    rdf = am_am_rdf(section, d_am, protocol.rdf_reference_points, 14)
+    rdf = am_am_rdf(section, d_am, protocol.rdf_reference_points, rng_seed(14, seed))
     in_fil = (z < 0) & (z >= -die.filament_length)
     return {
         "porosity": None if sec["solid_fraction"] is None else 1.0 - sec["solid_fraction"],

@@ -72,8 +72,10 @@ def run_one(
     workdir: Path,
     progress: Progress = progress_to_stderr,
     timeout: float | None = None,
+    seed: int = 0,
 ) -> dict:
-    """Stage 3 for one preset: read the plug, relax, push, analyse the last state."""
+    """Stage 3 for one preset: read the plug, relax, push, analyse the last state
+    (``seed``: the plug's, for the analysis's Monte-Carlo points)."""
     die = protocol.die
     workdir = fresh_run_folder(workdir)
     z_piston = plug["z_piston"]
@@ -114,7 +116,7 @@ def run_one(
     result = run_liggghts(workdir, label, total, progress, timeout)
     final = read_die_dump(workdir / "dumps" / "final.dump")
     relaxed = read_die_dump(workdir / "dumps" / "relaxation.dump")
-    metrics = analyse(final, settings, protocol, z_end)
+    metrics = analyse(final, settings, protocol, z_end, seed)
     n_in = plug["inserted"]
     n_end = metrics["counts"]["total"]
     ced = settings["materials"]["cohesion_energy_density"]["BC-BC"]

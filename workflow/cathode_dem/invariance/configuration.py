@@ -4,7 +4,7 @@ speed (the case-C screw flight-tip speed) and a preset's simulated materials and
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -112,16 +112,84 @@ QUICK = Protocol(
     monte_carlo_points=100_000,
     rdf_reference_points=20_000,
 )
-PROTOCOLS = {"full": FULL, "quick": QUICK}
+#: The test suite's: the quick protocol's die with a shorter plug and stroke, so that the
+#: whole comparison (two seeds, both cohesion sets, both reductions) runs in minutes.
+TEST = replace(
+    QUICK,
+    mode="test",
+    plug_height=22e-6,
+    travel=10e-6,
+    relax_time=3e-5,
+    thermo_points=20,
+    dump_points=2,
+    monte_carlo_points=50_000,
+    rdf_reference_points=10_000,
+)
+PROTOCOLS = {"full": FULL, "quick": QUICK, "test": TEST}
+
+
+def resolved_protocol(name: str, config: dict, stroke_fraction: float = 1.0) -> Protocol:
+    """Protocol ``name`` with its packing fraction from ``config`` (``feed.packing_fraction``)
+    and its stroke (``travel``) multiplied by ``stroke_fraction``."""
+    if name not in PROTOCOLS:
+        raise ValueError(f"invariance protocol {name!r}: one of {', '.join(PROTOCOLS)}")
+    if not 0.0 < stroke_fraction <= 1.0:
+        raise ValueError(f"stroke fraction {stroke_fraction}: must be in (0, 1]")
+    protocol = PROTOCOLS[name]
+    return replace(
+        protocol,
+        packing_fraction=float(config["feed"]["packing_fraction"]),
+        travel=protocol.travel * stroke_fraction,
+    )
+
+
+#: The run at the study's own reduction (the paper preset), the check's reference.
+STUDY_REDUCTION = "paper"
+
+
+def reduction_name(divisor: float) -> str:
+    """A candidate reduction as a path part: ``D`` and its stiffness divisor (``D1e6``)."""
+    text = f"{float(divisor):.6g}".replace("e+0", "e").replace("e+", "e")
+    return f"D{text}"
+
+
+def reduction_divisor(name: str) -> float | None:
+    """The stiffness divisor of a candidate reduction name; None for the study's (``paper``)."""
+    if name == STUDY_REDUCTION:
+        return None
+    if not name.startswith("D"):
+        raise ValueError(f"reduction {name!r}: {STUDY_REDUCTION!r} or D<divisor> (D1e6)")
+    try:
+        return float(name[1:])
+    except ValueError:
+        raise ValueError(f"reduction {name!r}: {STUDY_REDUCTION!r} or D<divisor> (D1e6)") from None
+
+
+def drive_name(case: str, travel: float) -> str:
+    """A piston drive as a path part: the case whose tip speed pushes, and the stroke (um)."""
+    return f"{case}_{round(travel * 1e6, 6):g}um"
+
+
+def parse_drive(name: str) -> tuple[str, float]:
+    """``(case, travel in m)`` of a drive name (``C_60um``)."""
+    case, _, stroke = name.partition("_")
+    if not case or not stroke.endswith("um"):
+        raise ValueError(f"drive {name!r}: <case>_<stroke>um, e.g. C_60um")
+    return case, float(stroke[:-2]) * 1e-6
+
+
+def case_row(root: Path, config: dict, case: str) -> dict:
+    """The row of ``case`` in the case table config names (read and checked)."""
+    path = Path(root) / config["cases"]
+    for row in read_cases(path, config):
+        if row["case"] == case:
+            return row
+    raise ValueError(f"{path}: no case {case!r}")
 
 
 def case_rpm(root: Path, config: dict, case: str = "C") -> float:
     """Screw speed of ``case`` from the case table config names (read and checked)."""
-    path = Path(root) / config["cases"]
-    for row in read_cases(path, config):
-        if row["case"] == case:
-            return row["rpm"]
-    raise ValueError(f"{path}: no case {case!r}")
+    return case_row(root, config, case)["rpm"]
 
 
 def tip_diameter_from_config(root: Path, config: dict) -> tuple[float, str]:

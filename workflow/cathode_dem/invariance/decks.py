@@ -11,8 +11,35 @@ from cathode_dem.io import write_text
 from cathode_dem.simulate.deck import PAIR_STYLE, deck_number, physics_lines
 from cathode_dem.vocabulary import ATOM_TYPES
 
-#: LIGGGHTS seeds (primes > 10000).
+#: LIGGGHTS seeds of plug 0 (primes > 10000).
 SEEDS = {"am": 15485863, "bc": 15485867, "dist": 32452843, "barrel": 49979687, "cone": 67867967}
+#: Plug ``k`` draws its seeds from the primes above ``SEEDS + k * SEED_STRIDE``.
+SEED_STRIDE = 1000
+
+
+def _is_prime(n: int) -> bool:
+    if n < 2 or n % 2 == 0:
+        return n == 2
+    return all(n % f for f in range(3, int(n**0.5) + 1, 2))
+
+
+def insertion_seeds(seed: int = 0) -> dict[str, int]:
+    """The LIGGGHTS seeds of plug ``seed`` (a packing realization): ``SEEDS`` for 0, else
+    for each the first prime above ``SEEDS[key] + seed * SEED_STRIDE`` not taken by an
+    earlier key (LIGGGHTS refuses two templates with one seed)."""
+    if seed < 0:
+        raise ValueError(f"plug seed {seed}: must be >= 0")
+    if seed == 0:
+        return dict(SEEDS)
+    out: dict[str, int] = {}
+    for key, value in SEEDS.items():
+        n = value + seed * SEED_STRIDE
+        while not _is_prime(n) or n in out.values():
+            n += 1
+        out[key] = n
+    return out
+
+
 WALL_TYPE = ATOM_TYPES["wall"]
 #: The columns of every dump the decks write.
 DUMP_COLUMNS = "id type x y z vx vy vz radius"
@@ -68,9 +95,11 @@ def _thermo(every: int, settings: dict) -> list[str]:
     ]
 
 
-def render_insertion_deck(settings: dict, protocol: Protocol, layout: dict) -> str:
-    """Stage 1: insert the loose premixed plug in the barrel and the cone (lid closed)."""
+def render_insertion_deck(settings: dict, protocol: Protocol, layout: dict, seed: int = 0) -> str:
+    """Stage 1: insert the loose premixed plug in the barrel and the cone (lid closed);
+    ``seed`` picks the packing realization (``insertion_seeds``)."""
     die, m = protocol.die, settings["materials"]
+    seeds = insertion_seeds(seed)
     inset = 0.5e-6
     f_am, f_bc = settings["number_fractions"]["AM"], settings["number_fractions"]["BC"]
     lines = _head(
@@ -81,13 +110,13 @@ def render_insertion_deck(settings: dict, protocol: Protocol, layout: dict) -> s
     lines += _walls(layout["meshes"])
     for ptype, key in (("AM", "am"), ("BC", "bc")):
         lines.append(
-            f"fix template_{key} all particletemplate/sphere {SEEDS[key]} atom_type "
+            f"fix template_{key} all particletemplate/sphere {seeds[key]} atom_type "
             f"{ATOM_TYPES[ptype]} density constant {deck_number(m['density'][ptype])} "
             f"radius constant {deck_number(m['diameter'][ptype] / 2)} volume_limit 1e-24"
         )
     lines += [
         # number fractions: the formulation's volume fractions (MODEL.md)
-        f"fix dist all particledistribution/discrete/numberbased {SEEDS['dist']} 2 "
+        f"fix dist all particledistribution/discrete/numberbased {seeds['dist']} 2 "
         f"template_am {deck_number(f_am)} template_bc {deck_number(f_bc)}",
         f"region plug_barrel cylinder z 0.0 0.0 {deck_number(die.r_barrel - inset)} "
         f"{_deck_z(die.cone_height)} {_deck_z(layout['z_plug_top'])} units box "
@@ -98,7 +127,7 @@ def render_insertion_deck(settings: dict, protocol: Protocol, layout: dict) -> s
     ]
     for region in ("barrel", "cone"):
         lines.append(
-            f"fix plug_{region} all insert/pack seed {SEEDS[region]} distributiontemplate dist "
+            f"fix plug_{region} all insert/pack seed {seeds[region]} distributiontemplate dist "
             "insert_every once overlapcheck yes all_in yes "
             f"volumefraction_region {deck_number(protocol.insert_volume_fraction)} "
             f"region plug_{region} ntry_mc 10000"

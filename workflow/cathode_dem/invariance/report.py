@@ -188,3 +188,87 @@ def sweep_table(result: dict) -> str:
         f"{paper['wall_time_s']:.0f} |"
     )
     return head + "\n".join(rows) + "\n"
+
+
+def _pm(mean: float | None, spread: float | None) -> str:
+    """``mean +- spread`` (spread left out when unknown)."""
+    if mean is None:
+        return "-"
+    return _fmt(mean) + ("" if spread is None else f" +- {_fmt(spread)}")
+
+
+def _reduction_cell(name: str, divisor: float | None) -> str:
+    return "paper: E/1000, no cap (study)" if divisor is None else f"E/{divisor:g} ({name})"
+
+
+def comparison_table(check: dict) -> str:
+    """A comparison check (``jobs.comparison_check``) as Markdown: per compared metric, the
+    difference at the study's reduction and at each candidate with its verdict, the largest
+    divisor that keeps it; then the absolute values (mean +- SD over seeds)."""
+    from cathode_dem.invariance.configuration import reduction_divisor
+    from cathode_dem.invariance.jobs import COMPARED_METRICS, REPORTED_METRICS
+
+    rules = check["rules"]
+    reductions = check["reductions"]
+    seeds = sorted({s for r in reductions.values() for v in r["seeds"].values() for s in v})
+    strokes = ", ".join(
+        f"{d['name']} ({1e6 * d['travel_min']:.2f}-{1e6 * d['travel_max']:.2f} um)"
+        for d in check["drives"]
+    )
+    head = (
+        f"Comparison check `{check['comparison']}` ({check['difference']}), protocol "
+        f"{', '.join(check['protocol'])}, cohesion {', '.join(check['cohesion'])}, "
+        f"{check['date']}: `{check['command']}`. Seeds {seeds}; strokes {strokes}. "
+        f"Difference +- its spread (standard error of the difference of the means over seeds); "
+        f"decided when at least {rules['decided_beyond_spreads']:g} spreads from zero; a "
+        f"candidate keeps the comparison when the study's difference is decided and the "
+        f"candidate's has its sign and is within a factor {rules['size_factor']:g} of it.\n\n"
+        "| metric | reduction | difference +- spread | decided | candidate / study | verdict |\n"
+        "|---|---|---|---|---|---|\n"
+    )
+    rows = []
+    largest = []
+    for key, label in COMPARED_METRICS.items():
+        judged = check["metrics"][key]["judgement"]
+        study = judged["study"]
+        rows.append(
+            f"| {label} | {_reduction_cell('paper', None)} | "
+            f"{_pm(study['value'], study['spread'])} | {_fmt(study['decided'])} | | reference |"
+        )
+        for divisor, c in judged["candidates"].items():
+            name = next(n for n in reductions if reduction_divisor(n) == float(divisor))
+            verdict = c["verdict"] if c["verdict"] != "not kept" else "**not kept**"
+            rows.append(
+                f"| | {_reduction_cell(name, float(divisor))} | {_pm(c['value'], c['spread'])} | "
+                f"{_fmt(c['decided'])} | {_fmt(c['ratio'])} | {verdict} ({c['reason']}) |"
+            )
+        kept = judged["largest_kept_divisor"]
+        up_to = judged["kept_up_to"]
+        largest.append(
+            f"| {label} | {'-' if kept is None else f'{kept:g}'} | "
+            f"{'-' if up_to is None else f'{up_to:g}'} |"
+        )
+    out = head + "\n".join(rows) + "\n\n"
+    out += (
+        "| metric | largest divisor that keeps it | every swept divisor kept up to |\n"
+        "|---|---|---|\n" + "\n".join(largest) + "\n\n"
+    )
+    levels = list(next(iter(reductions.values()))["seeds"])
+    out += (
+        "Absolute values, mean +- SD over seeds (n):\n\n| metric | reduction | "
+        + " | ".join(levels)
+        + " |\n|---|---|"
+        + "---|" * len(levels)
+        + "\n"
+    )
+    for key, label in {**COMPARED_METRICS, **REPORTED_METRICS}.items():
+        for i, (name, values) in enumerate(check["metrics"][key]["absolute"].items()):
+            cells = [
+                f"{_pm(values[level]['mean'], values[level]['sd'])} ({values[level]['n']})"
+                for level in levels
+            ]
+            out += (
+                f"| {label if i == 0 else ''} | "
+                f"{_reduction_cell(name, reduction_divisor(name))} | " + " | ".join(cells) + " |\n"
+            )
+    return out

@@ -15,7 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
-from cathode_dem.invariance.analysis import AM_TYPE, BC_TYPE, overlaps, solid_fraction
+from cathode_dem.invariance.analysis import (
+    AM_TYPE,
+    BC_TYPE,
+    overlaps,
+    rng_seed,
+    solid_fraction,
+)
 from cathode_dem.invariance.configuration import Protocol
 from cathode_dem.invariance.decks import (
     render_insertion_deck,
@@ -148,8 +154,10 @@ def prepare_plug(
     speed: float,
     workdir: Path,
     progress: Progress = progress_to_stderr,
+    seed: int = 0,
 ) -> dict:
-    """Stages 1 and 2: insert the loose plug, compact it to ``packing_fraction``, let it rest.
+    """Stages 1 and 2: insert the loose plug, compact it to ``packing_fraction``, let it rest;
+    ``seed`` picks the packing realization (``decks.insertion_seeds``, ``analysis.rng_seed``).
 
     Returns the plug (``dumps/final.dump`` of the compaction), the piston's height
     on it and the preparation's counts and times.
@@ -171,7 +179,7 @@ def prepare_plug(
     )
     label = f"plug ({settings['preset']} materials)"
     progress(f"[invariance] {label}: inserting a loose plug {1e6 * h_ins:.0f} um above the cone")
-    (workdir / "in.deck").write_text(render_insertion_deck(settings, protocol, layout))
+    (workdir / "in.deck").write_text(render_insertion_deck(settings, protocol, layout, seed))
     inserted_run = run_liggghts(
         workdir, label + ", insertion", 1, progress, expect="dumps/inserted.dump"
     )
@@ -219,7 +227,7 @@ def prepare_plug(
         [-rb, -rb, 0.0],
         [rb, rb, z_end],
         protocol.monte_carlo_points,
-        21,
+        rng_seed(21, seed),
     )
     return {
         "preset": settings["preset"],

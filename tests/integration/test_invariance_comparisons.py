@@ -1,0 +1,144 @@
+"""The comparison check end to end with the real LIGGGHTS (rules/invariance.smk, protocol ``test``).
+
+Two packing seeds of the test protocol's small plug, both cohesion sets, at the study's
+reduction and the default's, through snakemake in a copy of the repository (~2-3 min on
+one core). The differences, spreads and verdicts of the check are recomputed here from
+the run files with the rule written out independently, so a comparison whose sign or
+verdict is computed wrongly fails; a deleted run is the only job a rerun redoes.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import statistics
+
+import pytest
+from cathode_dem.invariance import jobs
+from cathode_dem.invariance.decks import insertion_seeds
+from cathode_dem.io import read_json
+
+from tests.integration.conftest import copy_workflow, snakemake
+
+pytestmark = pytest.mark.liggghts
+TARGET = "results/invariance/test/check_cohesion.json"
+
+
+@pytest.fixture(scope="module")
+def checked(tmp_path_factory):
+    """A copy of the repository in which the test protocol's cohesion check has run."""
+    if shutil.which("liggghts") is None:
+        pytest.skip("LIGGGHTS not installed")
+    repo = copy_workflow(tmp_path_factory.mktemp("invariance_check"))
+    snakemake(repo, "--cores", "1", TARGET, timeout=900)
+    return repo, read_json(repo / TARGET)
+
+
+def _runs(repo, check):
+    config = read_json(repo / "results" / "invariance" / "test" / "check_cohesion.json")
+    assert config == check
+    return {
+        (r["reduction"], r["cohesion"], r["seed"]): read_json(
+            repo / jobs.run_path("test", r["cohesion"], r["reduction"], r["drive"], r["seed"])
+        )
+        for r in check["runs"]
+    }
+
+
+def test_every_cell_has_its_seeds_and_the_seeds_differ(checked) -> None:
+    repo, check = checked
+    runs = _runs(repo, check)
+    assert set(check["reductions"]) == {"paper", "D1e6"}
+    for cell in check["reductions"].values():
+        assert cell["seeds"] == {"high": [0, 1], "low": [0, 1]}
+    # seed 1 is another packing: other LIGGGHTS seeds, other particles in the section
+    assert insertion_seeds(1) != insertion_seeds(0)
+    assert len(set(insertion_seeds(1).values())) == len(insertion_seeds(1))
+    for cohesion in ("low", "high"):
+        plugs = [
+            read_json(repo / f"results/invariance/test/plugs/{cohesion}/seed{s}/plug.json")
+            for s in (0, 1)
+        ]
+        assert plugs[0]["seed"] == 0 and plugs[1]["seed"] == 1
+        assert (repo / plugs[0]["dump"]).read_text() != (repo / plugs[1]["dump"]).read_text()
+        a, b = (runs[("paper", cohesion, s)]["run"]["metrics"] for s in (0, 1))
+        assert a["porosity"] != b["porosity"]
+
+
+def test_differences_and_verdicts_are_high_minus_low_judged_by_the_rule(checked) -> None:
+    """Recomputed here without the comparisons module: mean, standard error, sign, verdict."""
+    repo, check = checked
+    runs = _runs(repo, check)
+    assert check["difference"].startswith("high minus low")
+    for key in jobs.COMPARED_METRICS:
+        judged = check["metrics"][key]["judgement"]
+
+        def diff(reduction, key=key):
+            means, sems = [], []
+            for level in ("high", "low"):
+                values = [
+                    jobs.metric_value(runs[(reduction, level, s)]["run"], key) for s in (0, 1)
+                ]
+                values = [v for v in values if v is not None]
+                if not values:
+                    return None, None
+                means.append(statistics.fmean(values))
+                sems.append(
+                    statistics.stdev(values) / math.sqrt(len(values)) if len(values) > 1 else None
+                )
+            spread = None if None in sems else math.sqrt(sems[0] ** 2 + sems[1] ** 2)
+            return means[0] - means[1], spread
+
+        study, spread = diff("paper")
+        if study is None:
+            assert judged["study"]["value"] is None
+            continue
+        assert judged["study"]["value"] == pytest.approx(study, rel=1e-9, abs=1e-12), key
+        assert judged["study"]["spread"] == pytest.approx(spread, rel=1e-9, abs=1e-12), key
+        decided = spread is not None and study != 0 and abs(study) >= 2 * spread
+        assert judged["study"]["decided"] == decided, key
+        (divisor, cand) = next(iter(judged["candidates"].items()))
+        assert float(divisor) == 1e6
+        value, _ = diff("D1e6")
+        assert cand["value"] == pytest.approx(value, rel=1e-9, abs=1e-12), key
+        if not decided or value is None:
+            expected = "undecided"
+        else:
+            expected = "kept" if 0.5 <= value / study <= 2.0 else "not kept"
+        assert cand["verdict"] == expected, (key, study, spread, value)
+        assert judged["largest_kept_divisor"] == (1e6 if expected == "kept" else None)
+    # absolute values beside the comparisons, per reduction and cohesion set
+    porosity = check["metrics"]["porosity"]["absolute"]
+    for reduction in ("paper", "D1e6"):
+        for level in ("low", "high"):
+            cell = porosity[reduction][level]
+            assert cell["n"] == 2 and 0 < cell["mean"] < 1 and cell["sd"] is not None
+    table = (repo / TARGET.replace(".json", ".md")).read_text()
+    assert "| porosity, filament section | paper: E/1000" in table
+    assert "largest divisor that keeps it" in table
+
+
+def test_physics_holds_at_both_reductions(checked) -> None:
+    repo, check = checked
+    for run in _runs(repo, check).values():
+        m = run["run"]["metrics"]
+        assert m["section_particles"] > 0
+        assert 0.0 < m["porosity"] < 1.0
+        assert m["overlap"]["mean"] < 0.2
+        assert run["drive"]["case"] == "C" and run["drive"]["rpm"] == 500
+        assert run["drive"]["travel"] == pytest.approx(10e-6, rel=0.02)  # the stroke, recorded
+        perc = m["solid_percolating_fraction"]
+        assert perc is None or 0.0 <= perc <= 1.0
+
+
+def test_a_deleted_run_is_the_only_job_redone(checked) -> None:
+    repo, check = checked
+    first = check["runs"][0]
+    path = repo / jobs.run_path(
+        "test", first["cohesion"], first["reduction"], first["drive"], first["seed"]
+    )
+    path.unlink()
+    dry = snakemake(repo, "-n", "--cores", "1", TARGET)
+    table = dry.stdout[dry.stdout.index("Job stats") :]
+    assert "invariance_run          1" in table or "invariance_run 1" in " ".join(table.split())
+    assert "invariance_plug" not in table
