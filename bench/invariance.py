@@ -4,6 +4,8 @@ A cohesive AM/BC plug is pushed by a piston at the case-C screw flight-tip speed
 through a converging die into the filament, once at each preset's reduction
 (same plug, same physical times); the filament-section metrics of the study
 (porosity, BC-BC coordination number, AM-AM RDF peak) must agree within 10 %.
+The comparison check with several packings per reduction runs as workflow targets
+(``snakemake --cores 2 invariance``, README "The reduction check").
 The logic is the subpackage ``cathode_dem.invariance``; this script parses arguments,
 writes the JSON and prints a Markdown table (for docs/model.md) to stdout. Progress goes to
 stderr.

@@ -1,4 +1,5 @@
-"""Invariance check: does a preset's reduction keep the study's material?
+"""The reduction (invariance) check, a stage of its own: does a preset's reduction keep the
+study's material and its comparisons?
 
 One small reference configuration, confined and driven the way the screws drive
 the paste, is run at the study's reduction (the paper preset) and at another
@@ -50,8 +51,15 @@ Modules, in the order a check uses them:
 - ``check``: stage 3 for one preset (``run_one``), the comparison (``compare``),
   the check (``run_check``) and the stiffness sweep (``with_divisor``,
   ``run_sweep``);
-- ``report``: the Markdown tables of a check (``markdown_table``) and of a sweep
-  (``sweep_table``).
+- ``report``: the Markdown tables of a check (``markdown_table``), of a sweep
+  (``sweep_table``) and of a comparison check (``comparison_table``);
+- ``comparisons``: the arithmetic of the comparison check (means and spreads over
+  seeds, differences, the verdict kept / not kept / undecided, the largest kept divisor);
+- ``jobs``: what the workflow rules run (rules/invariance.smk): a plug per cohesion set
+  and packing seed (``plug_job``), a run per plug, reduction and drive (``run_job``) and
+  a comparison check assembled from the runs (``check_job``).
 
-``bench/invariance.py`` is the command line.
+The workflow targets ``invariance``, ``invariance_quick`` and ``invariance_speed`` run the
+comparison check (docs/model.md, "The comparison check"); ``bench/invariance.py`` is the
+command line of the single-plug check and its stiffness sweep.
 """
