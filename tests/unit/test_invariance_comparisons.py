@@ -120,3 +120,24 @@ def test_largest_kept_divisor_and_kept_up_to() -> None:
     assert cmp.largest_kept_divisor({1e4: cmp.UNDECIDED, 1e5: cmp.NOT_KEPT}) is None
     assert cmp.kept_up_to({1e4: cmp.NOT_KEPT, 1e5: cmp.KEPT}) is None
     assert cmp.kept_up_to({1e5: cmp.KEPT, 1e4: cmp.KEPT}) == 1e5  # order of the mapping
+
+
+def test_names_of_reductions_drives_and_seeds_round_trip() -> None:
+    from cathode_dem.invariance import configuration as conf
+    from cathode_dem.invariance.decks import SEEDS, _is_prime, insertion_seeds
+
+    for divisor in (1e4, 3e4, 1e5, 1e6, 2.5e7):
+        assert conf.reduction_divisor(conf.reduction_name(divisor)) == divisor
+    assert conf.reduction_name(1e6) == "D1e6"
+    assert conf.reduction_divisor("paper") is None
+    with pytest.raises(ValueError, match="D<divisor>"):
+        conf.reduction_divisor("default")
+    assert conf.drive_name("C", 60e-6) == "C_60um"
+    assert conf.parse_drive("C_60um") == ("C", 60e-6)  # exactly the protocol's stroke
+    assert conf.parse_drive(conf.drive_name("E", 30e-6)) == ("E", 30e-6)
+    assert insertion_seeds(0) == SEEDS  # plug 0 is the single-plug check's
+    for seed in (1, 2, 3, 7):
+        seeds = insertion_seeds(seed)
+        assert len(set(seeds.values())) == len(seeds)  # LIGGGHTS refuses shared seeds
+        assert all(_is_prime(v) and v > 10000 for v in seeds.values())
+        assert not set(seeds.values()) & set(SEEDS.values())

@@ -175,7 +175,7 @@ def parse_drive(name: str) -> tuple[str, float]:
     case, _, stroke = name.partition("_")
     if not case or not stroke.endswith("um"):
         raise ValueError(f"drive {name!r}: <case>_<stroke>um, e.g. C_60um")
-    return case, float(stroke[:-2]) * 1e-6
+    return case, float(stroke[:-2]) / 1e6
 
 
 def case_row(root: Path, config: dict, case: str) -> dict:

@@ -156,8 +156,11 @@ def run_job(
     root = Path(root)
     configs = preset_configs(root)
     case, travel = parse_drive(drive)
+    # the drive name holds the stroke in um (to 1e-6 um): the protocol's own is taken exactly
     stroke_fraction = travel / resolved_protocol(protocol, configs["default"]).travel
-    prot = resolved_protocol(protocol, configs["default"], min(1.0, stroke_fraction))
+    if abs(stroke_fraction - 1.0) < 1e-9:
+        stroke_fraction = 1.0
+    prot = resolved_protocol(protocol, configs["default"], stroke_fraction)
     settings = reduction_settings(configs, cohesion, reduction)
     speed = piston_speed(root, configs["default"], case)
     plug = read_json(plug_path)
