@@ -131,14 +131,18 @@ def test_physics_holds_at_both_reductions(checked) -> None:
         assert perc is None or 0.0 <= perc <= 1.0
 
 
-def test_a_deleted_run_is_the_only_job_redone(checked) -> None:
+def test_a_missing_run_is_the_only_run_redone(checked) -> None:
+    """As after a check killed during one of its runs: that run's result and the check's
+    table are missing; a rerun redoes that run and the table, nothing else."""
     repo, check = checked
     first = check["runs"][0]
     path = repo / jobs.run_path(
         "test", first["cohesion"], first["reduction"], first["drive"], first["seed"]
     )
     path.unlink()
+    (repo / TARGET).unlink()
+    (repo / TARGET.replace(".json", ".md")).unlink()
     dry = snakemake(repo, "-n", "--cores", "1", TARGET)
-    table = dry.stdout[dry.stdout.index("Job stats") :]
-    assert "invariance_run          1" in table or "invariance_run 1" in " ".join(table.split())
-    assert "invariance_plug" not in table
+    out = dry.stdout + dry.stderr
+    stats = " ".join(out[out.index("Job stats") :].split())
+    assert "invariance_run 1 invariance_check 1 total 2" in stats, stats
