@@ -141,3 +141,74 @@ def test_names_of_reductions_drives_and_seeds_round_trip() -> None:
         assert len(set(seeds.values())) == len(seeds)  # LIGGGHTS refuses shared seeds
         assert all(_is_prime(v) and v > 10000 for v in seeds.values())
         assert not set(seeds.values()) & set(SEEDS.values())
+
+
+def _result(reduction, cohesion, case, seed, porosity, divisor=None):
+    """A run result (``jobs.run_job``) with only what the comparison check reads."""
+    metrics = {
+        "porosity": porosity,
+        "bc_bc_coordination": 3.0,
+        "solid_percolating_fraction": None,
+        "am_am_rdf_peak": 2.0 + 0.1 * seed,
+        "solid_fraction": {"filament_section": 1 - porosity, "barrel_cone": 0.55},
+        "bc_without_contact": {"all": {"fraction": 0.0}},
+        "overlap": {"mean": 0.01},
+    }
+    run = {
+        "metrics": metrics,
+        "particles": {"left_through_outlet": {"AM": 1, "BC": 2}},
+        "steps": 10,
+        "wall_time_s": 1.0,
+        "workdir": "w",
+    }
+    return {
+        "protocol": "test",
+        "cohesion": cohesion,
+        "reduction": reduction,
+        "stiffness_divisor": divisor or 1000.0,
+        "drive": {
+            "name": f"{case}_10um",
+            "case": case,
+            "rpm": {"C": 500, "E": 50}[case],
+            "travel": 1e-5,
+        },
+        "seed": seed,
+        "run": run,
+    }
+
+
+def test_comparison_check_subtracts_high_from_low_and_slow_from_fast() -> None:
+    from cathode_dem.invariance import jobs
+
+    # porosity: high cohesion 0.10 lower at the study's reduction, 0.06 lower at E/1e5
+    # (kept), 0.02 higher at E/1e6 (sign flipped); the seeds add +-0.002 of noise
+    rows = []
+    for seed, noise in ((0, -0.002), (1, 0.0), (2, 0.002)):
+        for red, div, low, high in (
+            ("paper", None, 0.80, 0.70),
+            ("D100000", 1e5, 0.60, 0.54),
+            ("D1e6", 1e6, 0.45, 0.47),
+        ):
+            rows.append(_result(red, "low", "C", seed, low + noise, div))
+            rows.append(_result(red, "high", "C", seed, high - noise, div))
+    check = jobs.comparison_check(rows, "cohesion")
+    judged = check["metrics"]["porosity"]["judgement"]
+    assert judged["study"]["value"] == pytest.approx(-0.10)
+    assert judged["candidates"][1e5]["verdict"] == cmp.KEPT
+    assert judged["candidates"][1e6]["verdict"] == cmp.NOT_KEPT
+    assert judged["largest_kept_divisor"] == 1e5 and judged["kept_up_to"] == 1e5
+    # identical values at every level: no spread, nothing decided
+    assert check["metrics"]["bc_bc_coordination"]["judgement"]["study"]["decided"] is False
+    assert check["metrics"]["porosity"]["absolute"]["paper"]["high"]["n"] == 3
+    # speed: the slower case (lower rpm) minus the faster, whatever the order of the runs
+    speed = [
+        _result(red, "low", case, s, p + 0.001 * s, div)
+        for (red, div) in (("paper", None), ("D1e6", 1e6))
+        for case, p in (("E", 0.5), ("C", 0.6))
+        for s in (0, 1)
+    ]
+    check = jobs.comparison_check(speed[::-1], "speed")
+    assert check["difference"].startswith("E minus C")
+    assert check["metrics"]["porosity"]["judgement"]["study"]["value"] == pytest.approx(-0.1)
+    with pytest.raises(ValueError, match="runs missing"):
+        jobs.comparison_check([r for r in rows if r["cohesion"] == "low"], "cohesion")

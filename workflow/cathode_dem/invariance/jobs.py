@@ -58,11 +58,24 @@ REPORTED_METRICS = {
     "left_through_outlet": "particles left through the outlet",
     "mean_overlap": "mean particle overlap / R*",
 }
-#: The two comparisons: what varies, and which value is subtracted from which.
+#: The two comparisons: what varies, and which value is subtracted from which (speed: the
+#: slower case's, config ``invariance.speed``, minus the faster's; E and C by default).
 COMPARISONS = {
     "cohesion": {"factor": "cohesion", "first": "high", "second": "low"},
     "speed": {"factor": "case", "first": "E", "second": "C"},
 }
+
+
+def _levels(results: list[dict], comparison: str) -> tuple[str, str, str]:
+    """The factor of a comparison and its two levels, first minus second."""
+    spec = COMPARISONS[comparison]
+    if comparison != "speed":
+        return spec["factor"], spec["first"], spec["second"]
+    rpm = {r["drive"]["case"]: r["drive"]["rpm"] for r in results}
+    if len(rpm) != 2 or len(set(rpm.values())) != 2:
+        raise ValueError(f"speed check: two cases at two screw speeds wanted, got {rpm}")
+    slow, fast = sorted(rpm, key=rpm.get)
+    return spec["factor"], slow, fast
 
 
 def default_divisor(root: Path) -> float:
@@ -215,8 +228,7 @@ def comparison_check(results: list[dict], comparison: str, command: str = "") ->
     """Judge one comparison from run results (``run_job``) at the study's reduction and at
     every candidate divisor: per metric the absolute values and the differences (mean and
     spread over seeds), each candidate's verdict and the largest divisor that keeps it."""
-    spec = COMPARISONS[comparison]
-    factor, first, second = spec["factor"], spec["first"], spec["second"]
+    factor, first, second = _levels(results, comparison)
     groups: dict[tuple[str, str], list[dict]] = {}
     for r in results:
         groups.setdefault((r["reduction"], _factor(r, factor)), []).append(r)
