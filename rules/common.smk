@@ -6,6 +6,7 @@ from pathlib import Path
 from cathode_dem import budget
 from cathode_dem.config import ConfigError, mixing_cell_size, section_end_margin
 from cathode_dem.figures import targets as figure_targets
+from cathode_dem.invariance import jobs as invariance_jobs
 from cathode_dem.io import DamagedFileError
 from cathode_dem.simulate import cohesion_criterion
 from cathode_dem.simulate.runplan import PLAN_CONFIG_KEYS, cluster_request
@@ -64,3 +65,33 @@ def properties_request(wildcards, attempt):
     """Memory (MB) of a properties job: the predicted one (budget), growing with the attempt."""
     predicted = PREDICTION_BY_NAME[wildcards.case]["properties_memory_mb"]
     return budget.properties_request_mb(predicted, attempt)
+
+
+# The reduction check (rules/invariance.smk): its folder, wildcards and job inputs.
+INV = invariance_jobs.RESULTS
+
+
+wildcard_constraints:
+    protocol="full|quick|test",
+    cohesion="low|high",
+    reduction=r"paper|D[0-9.e+-]+",
+    drive=r"[A-Za-z0-9]+_[0-9.]+um",
+    seed=r"[0-9]+",
+    comparison="cohesion|speed",
+
+
+def invariance_key(wildcards):
+    """What a plug or run depends on in config: a change reruns it (params trigger)."""
+    return invariance_jobs.job_key(
+        Path.cwd(),
+        wildcards.protocol,
+        wildcards.cohesion,
+        wildcards.get("reduction"),
+        wildcards.get("drive"),
+    )
+
+
+def invariance_runs(wildcards):
+    return invariance_jobs.check_runs(
+        Path.cwd(), config["invariance"], wildcards.protocol, wildcards.comparison
+    )

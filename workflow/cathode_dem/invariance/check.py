@@ -14,8 +14,7 @@ from typing import Any
 import numpy as np
 
 from cathode_dem.config import deep_merge, preset_configs
-from cathode_dem.io import write_json
-from cathode_dem.simulate.invariance.analysis import (
+from cathode_dem.invariance.analysis import (
     CONTACT_TOLERANCE,
     MAX_BC_WITHOUT_CONTACT,
     MIN_SOLID_FRACTION,
@@ -23,15 +22,15 @@ from cathode_dem.simulate.invariance.analysis import (
     criteria,
     piston_pressure,
 )
-from cathode_dem.simulate.invariance.configuration import (
+from cathode_dem.invariance.configuration import (
     PROTOCOLS,
     Protocol,
     piston_speed,
     run_settings,
 )
-from cathode_dem.simulate.invariance.decks import render_motion_deck, write_data
-from cathode_dem.simulate.invariance.meshes import die_meshes, simulation_box, write_meshes
-from cathode_dem.simulate.invariance.running import (
+from cathode_dem.invariance.decks import render_motion_deck, write_data
+from cathode_dem.invariance.meshes import die_meshes, simulation_box, write_meshes
+from cathode_dem.invariance.running import (
     Progress,
     fresh_run_folder,
     prepare_plug,
@@ -39,6 +38,7 @@ from cathode_dem.simulate.invariance.running import (
     read_die_dump,
     run_liggghts,
 )
+from cathode_dem.io import write_json
 
 #: The metrics whose agreement decides the check, and the tolerance (relative).
 DECIDING_METRICS = ("porosity", "bc_bc_coordination", "am_am_rdf_peak")
@@ -72,8 +72,10 @@ def run_one(
     workdir: Path,
     progress: Progress = progress_to_stderr,
     timeout: float | None = None,
+    seed: int = 0,
 ) -> dict:
-    """Stage 3 for one preset: read the plug, relax, push, analyse the last state."""
+    """Stage 3 for one preset: read the plug, relax, push, analyse the last state
+    (``seed``: the plug's, for the analysis's Monte-Carlo points)."""
     die = protocol.die
     workdir = fresh_run_folder(workdir)
     z_piston = plug["z_piston"]
@@ -114,7 +116,7 @@ def run_one(
     result = run_liggghts(workdir, label, total, progress, timeout)
     final = read_die_dump(workdir / "dumps" / "final.dump")
     relaxed = read_die_dump(workdir / "dumps" / "relaxation.dump")
-    metrics = analyse(final, settings, protocol, z_end)
+    metrics = analyse(final, settings, protocol, z_end, seed)
     n_in = plug["inserted"]
     n_end = metrics["counts"]["total"]
     ced = settings["materials"]["cohesion_energy_density"]["BC-BC"]
