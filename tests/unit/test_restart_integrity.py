@@ -81,7 +81,7 @@ def case(tmp_path):
     geometry.mkdir()
     for name in ("barrel", "outlet"):
         (geometry / f"{name}.stl").write_text(f"solid {name}\nendsolid {name}\n")
-    plan = {"case": "C", "wall_meshes": ["barrel"]}
+    plan = {"case": "C", "wall_meshes": ["barrel"], "prefill": None}
     run = runcontrol.CaseRun(plan, "# deck\n", geometry, tmp_path / "work", [])
     progress = run.prepare()
     for index in range(3):

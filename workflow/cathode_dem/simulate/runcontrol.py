@@ -148,7 +148,7 @@ class CaseRun:
         Returns what it packed (counts, solid fraction and AM volume fraction of the
         modelled free volume), for run.json.
         """
-        prefill = self.plan.get("prefill")  # every plan has one; bare test plans may not
+        prefill = self.plan["prefill"]
         if prefill is None or prefill["region"] != "extruder":
             return None
         state = initial_state.packed_state(
