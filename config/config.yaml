@@ -298,7 +298,7 @@ invariance:
       seeds: [0, 1, 2]
       divisors: [1.0e+5]
     test:
-      # The test suite's smallest plug (tests/integration/test_invariance_comparisons.py):
+      # The test suite's smallest plug (tests/integration/test_comparison_check.py):
       # two seeds, the fewest with a spread, and no candidate beside the default's.
       seeds: [0, 1]
       divisors: []
