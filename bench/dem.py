@@ -27,8 +27,8 @@ from pathlib import Path
 import yaml
 from cathode_dem.geometry import build, lab
 from cathode_dem.io import read_json
-from cathode_dem.simulate import runcontrol, runplan
-from cathode_dem.simulate.deck import render_deck
+from cathode_dem.simulate import initial_state, runcontrol, runplan
+from cathode_dem.simulate.deck import INITIAL_STATE_FILE, render_deck
 from cathode_dem.startup import validate
 from common import ROOT, liggghts_version, median, row, timed, write_result
 
@@ -91,6 +91,8 @@ def run_plain(plan: dict, geometry_dir: Path, workdir: Path, ranks: int) -> dict
     for name in [*plan["wall_meshes"], "outlet"]:
         shutil.copyfile(geometry_dir / f"{name}.stl", workdir / "meshes" / f"{name}.stl")
     (workdir / "in.plain").write_text(plain_deck(plan))
+    # the same packed start as the stage's (none if the plan starts otherwise)
+    initial_state.write_for_plan(plan, workdir / "meshes", workdir / INITIAL_STATE_FILE)
     upto = plan["max_segments"] * plan["segment_steps"]
     variables = dict(
         resume=0,

@@ -27,7 +27,9 @@ except (ConfigError, cohesion_criterion.CohesionCriterionError) as err:
     sys.stderr.write(f"Configuration error: {err}\n")
     sys.exit(1)
 if workflow.is_main_process:  # not again in every job a cluster executor starts
-    sys.stderr.write(budget.report(config, PREDICTIONS, TARGETS, workflow.cores))
+    sys.stderr.write(
+        budget.report(config, PREDICTIONS, TARGETS, workflow.resource_settings.cores)
+    )
 
 CASE_NAMES = [c["case"] for c in CASES]
 CASE_BY_NAME = {c["case"]: c for c in CASES}

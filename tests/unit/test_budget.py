@@ -156,6 +156,8 @@ def test_a_target_takes_its_longest_cases_first_onto_the_cores():
     assert budget.target_hours(preds, list("ABCD"), cores=2) == pytest.approx(2.0)
     assert budget.target_hours(preds, list("ABCDE"), cores=2) == pytest.approx(10.0)
     assert budget.target_hours(preds, list("AB"), cores=1) == pytest.approx(2.0)
+    # a cluster run without --cores: every case at once
+    assert budget.target_hours(preds, list("ABCDE"), cores=None) == pytest.approx(10.0)
     # a two-rank case takes both cores of a two-core machine for its hours
     preds[0]["mpi_ranks"] = 2
     assert budget.target_hours(preds, ["A", "B", "C"], cores=2) == pytest.approx(2.0)

@@ -281,13 +281,16 @@ def describe(p: dict) -> str:
     )
 
 
-def target_hours(predictions: list[dict], cases: list[str], cores: int) -> float:
+def target_hours(predictions: list[dict], cases: list[str], cores: int | None) -> float:
     """Predicted wall hours of a target's cases on ``cores`` cores.
 
     Longest-first onto the cores (each case on its ranks' cores), as snakemake runs
-    independent jobs: the latest finishing core sets the time.
+    independent jobs: the latest finishing core sets the time. ``None`` (a cluster run
+    without ``--cores``): every case at once, so the longest one.
     """
     by_case = {p["case"]: p for p in predictions}
+    if cores is None:
+        return max(by_case[c]["hours"] for c in cases)
     loads = [0.0] * max(1, cores)
     for p in sorted((by_case[c] for c in cases), key=lambda p: -p["hours"]):
         loads.sort()
@@ -301,7 +304,7 @@ def report(
     config: dict,
     predictions: list[dict],
     targets: dict[str, dict[str, list[str]]] | None = None,
-    cores: int = 1,
+    cores: int | None = 1,
 ) -> str:
     """What snakemake prints at start-up: the ceilings, one line per case, each target's total.
 
@@ -320,9 +323,10 @@ def report(
     for name, part in (targets or {}).items():
         if part["cases"]:
             hours = target_hours(predictions, part["cases"], cores)
+            where = f"on {cores} core(s)" if cores else "with every case at once (cluster)"
             lines.append(
                 f"target {name} ({', '.join(part['cases'])}): ~{_duration(hours)} of simulation "
-                f"on {cores} core(s) at most (the steady-state stop may end cases sooner)"
+                f"{where} at most (the steady-state stop may end cases sooner)"
             )
     return "\n".join(lines) + "\n"
 

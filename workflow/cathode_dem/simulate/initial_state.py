@@ -166,3 +166,18 @@ def summary(state: dict, free_volume: float) -> dict:
         "solid_fraction": total / free_volume,
         "am_volume_fraction": float(volume[am].sum()) / total if total > 0 else None,
     }
+
+
+def write_for_plan(plan: dict, mesh_dir: Path, path: str | os.PathLike[str]) -> dict | None:
+    """Pack and write the plan's initial state if it asks for one; return its ``summary``.
+
+    None when the plan's start is not a packed extruder. The seed is the plan's, so the
+    same plan gives the same state.
+    """
+    prefill = plan["prefill"]
+    if prefill is None or prefill["region"] != "extruder":
+        return None
+    state = packed_state(mesh_dir, prefill, plan["materials"], plan["seeds"]["AM"][3])
+    note = f"case {plan['case']} packed as it is fed ({prefill['layout']['feeding']})"
+    write_data_file(path, state, plan["box"], note)
+    return summary(state, plan["free_volume"])

@@ -148,28 +148,19 @@ class CaseRun:
         Returns what it packed (counts, solid fraction and AM volume fraction of the
         modelled free volume), for run.json.
         """
-        prefill = self.plan["prefill"]
-        if prefill is None or prefill["region"] != "extruder":
-            return None
-        state = initial_state.packed_state(
-            mesh_dir, prefill, self.plan["materials"], self.plan["seeds"]["AM"][3]
+        packed = initial_state.write_for_plan(
+            self.plan, mesh_dir, self.workdir / deck.INITIAL_STATE_FILE
         )
-        initial_state.write_data_file(
-            self.workdir / deck.INITIAL_STATE_FILE,
-            state,
-            self.plan["box"],
-            f"case {self.plan['case']} packed as it is fed ({prefill['layout']['feeding']})",
-        )
-        packed = initial_state.summary(state, self.plan["free_volume"])
-        log.info(
-            "initial state: %d AM and %d BC particles packed in barrel and die (%s layout), "
-            "solid fraction %.3f, AM volume fraction %.3f",
-            packed["particles"]["AM"],
-            packed["particles"]["BC"],
-            prefill["layout"]["feeding"],
-            packed["solid_fraction"],
-            packed["am_volume_fraction"],
-        )
+        if packed is not None:
+            log.info(
+                "initial state: %d AM and %d BC particles packed in barrel and die (%s "
+                "layout), solid fraction %.3f, AM volume fraction %.3f",
+                packed["particles"]["AM"],
+                packed["particles"]["BC"],
+                self.plan["prefill"]["layout"]["feeding"],
+                packed["solid_fraction"],
+                packed["am_volume_fraction"],
+            )
         return packed
 
     def drop_damaged_restarts(self, progress: dict) -> None:
