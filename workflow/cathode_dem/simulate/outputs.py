@@ -63,6 +63,7 @@ def predicted_and_measured(plan: dict, segs: list[dict]) -> dict:
     share = revolutions / plan["max_revolutions"]
     wall = sum(s["wall_time"] for s in segs)
     particle_steps = sum(s["particle_steps"] for s in segs)
+    particles = max(s["atoms"] for s in segs)
     return {
         "predicted": {
             "particles": cost["particles"],
@@ -72,13 +73,13 @@ def predicted_and_measured(plan: dict, segs: list[dict]) -> dict:
             "particle_steps_per_second": cost["particle_steps_per_second"],
         },
         "measured": {
-            "particles": max(s["atoms"] for s in segs),
+            "particles": particles,
             "particle_steps": particle_steps,
             "wall_time": wall,
             "particle_steps_per_second": particle_steps / wall if wall > 0 else None,
         },
         "measured_over_predicted": {
-            "particles": max(s["atoms"] for s in segs) / cost["particles"],
+            "particles": particles / cost["particles"],
             "wall_time": wall / (cost["seconds"] * share) if share > 0 else None,
         },
         "revolutions": revolutions,
