@@ -11,7 +11,6 @@ from __future__ import annotations
 import datetime as dt
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -26,24 +25,10 @@ sys.path.insert(0, str(ROOT / "workflow"))
 
 
 def machine() -> dict:
-    """CPU model, core count, memory, OS, Python and load at the time of the run."""
-    cpu = "unknown"
-    for line in Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("model name"):
-            cpu = line.split(":", 1)[1].strip()
-            break
-    mem = 0
-    for line in Path("/proc/meminfo").read_text().splitlines():
-        if line.startswith("MemTotal"):
-            mem = int(line.split()[1]) * 1024
-    return {
-        "cpu": cpu,
-        "cores": os.cpu_count(),
-        "memory_gib": round(mem / 2**30, 1),
-        "os": platform.platform(),
-        "python": platform.python_version(),
-        "load_average": os.getloadavg(),
-    }
+    """The machine and its load at the time of the run (``cathode_dem.machine``)."""
+    from cathode_dem.machine import describe
+
+    return describe()
 
 
 def versions(packages: list[str]) -> dict:

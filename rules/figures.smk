@@ -10,6 +10,7 @@
 report: "../report/workflow.rst"
 
 
+from cathode_dem import verdicts
 from cathode_dem.figures import targets as figure_targets
 
 FIGURES = f"{RESULTS}/figures"
@@ -19,8 +20,12 @@ PLOT_STYLE = f"{workflow.basedir}/resources/plot_style.mplstyle"
 plot_code = lambda module: figure_targets.plot_code(FIGURE_CODE, PLOT_STYLE, module)
 FIG_CASES = figure_targets.figure_case_lists(config["figures"], CASE_BY_NAME)
 SWEEPS = figure_targets.sweep_groups(CASES)
-# the preset and its reductions, under every figure
-FOOTNOTE = figure_targets.figure_footnote(config["study"], config["reductions"])
+# the preset and its reductions under every figure; under a figure comparing cases, the
+# comparison check's recorded verdict at this divisor (config/comparison_verdicts.yaml)
+VERDICTS = verdicts.load()
+footnote = lambda figure: figure_targets.figure_footnote(
+    config["study"], config["reductions"], FIG_CASES.get(figure, ()), VERDICTS
+)
 # The figure, movie and table targets of rule all, and of rule speed (study.speed_cases).
 FIGURE_TARGETS = figure_targets.figure_targets(
     RESULTS, TARGETS["all"], SWEEPS, config["figures"]["movies"], tables=True
@@ -52,7 +57,7 @@ rule fig2_geometry:
     resources:
         mem_mb=2000,
     params:
-        footnote=FOOTNOTE,
+        footnote=footnote("fig2_geometry"),
         am_diameter=config["materials"]["AM"]["diameter"],
         bc_diameter=config["materials"]["BC"]["diameter"],
     script:
@@ -87,7 +92,7 @@ rule fig3_mixing:
     resources:
         mem_mb=4000,
     params:
-        footnote=FOOTNOTE,
+        footnote=footnote("fig3_mixing"),
         cases=FIG_CASES["fig3_mixing"],
     script:
         "../workflow/scripts/fig3_mixing.py"
@@ -122,7 +127,7 @@ rule fig4_filling:
     resources:
         mem_mb=4000,
     params:
-        footnote=FOOTNOTE,
+        footnote=footnote("fig4_filling"),
         cases=FIG_CASES["fig4_filling"],
         all_names=CASE_NAMES,
     script:
@@ -157,7 +162,7 @@ rule fig5_cohesion:
     resources:
         mem_mb=2000,
     params:
-        footnote=FOOTNOTE,
+        footnote=footnote("fig5_cohesion"),
         cases=FIG_CASES["fig5_cohesion"],
         all_names=CASE_NAMES,
         title="Fig. 5: cohesion",
@@ -185,7 +190,7 @@ use rule fig5_cohesion as fig6_speed with:
     benchmark:
         f"{BENCH}/figures/fig6_speed.tsv"
     params:
-        footnote=FOOTNOTE,
+        footnote=footnote("fig6_speed"),
         cases=FIG_CASES["fig6_speed"],
         all_names=CASE_NAMES,
         title="Fig. 6: screw speed",
@@ -214,7 +219,7 @@ rule fig7_coordination:
     conda:
         ENV
     params:
-        footnote=FOOTNOTE,
+        footnote=footnote("fig7_coordination"),
         cases=FIG_CASES["fig7_coordination"],
         all_names=CASE_NAMES,
     script:
@@ -247,7 +252,7 @@ rule sweep_trend:
     conda:
         ENV
     params:
-        footnote=FOOTNOTE,
+        footnote=footnote("sweep_trend"),
         cases=lambda wc: SWEEPS[(wc.base, wc.parameter)],
     script:
         "../workflow/scripts/fig_sweep.py"

@@ -65,6 +65,13 @@ def test_every_cell_has_its_seeds_and_the_seeds_differ(checked) -> None:
         assert a["porosity"] != b["porosity"]
 
 
+def _same(actual: float | None, expected: float | None) -> bool:
+    """Equal to rounding, or both absent (no value, or no spread from a single seed)."""
+    if expected is None:
+        return actual is None
+    return actual == pytest.approx(expected, rel=1e-9, abs=1e-12)
+
+
 def test_differences_and_verdicts_are_high_minus_low_judged_by_the_rule(checked) -> None:
     """Recomputed here without the comparisons module: mean, standard error, sign, verdict."""
     repo, check = checked
@@ -93,14 +100,14 @@ def test_differences_and_verdicts_are_high_minus_low_judged_by_the_rule(checked)
         if study is None:
             assert judged["study"]["value"] is None
             continue
-        assert judged["study"]["value"] == pytest.approx(study, rel=1e-9, abs=1e-12), key
-        assert judged["study"]["spread"] == pytest.approx(spread, rel=1e-9, abs=1e-12), key
+        assert _same(judged["study"]["value"], study), key
+        assert _same(judged["study"]["spread"], spread), key
         decided = spread is not None and study != 0 and abs(study) >= 2 * spread
         assert judged["study"]["decided"] == decided, key
         (divisor, cand) = next(iter(judged["candidates"].items()))
         assert float(divisor) == 1e6
         value, _ = diff("D1e6")
-        assert cand["value"] == pytest.approx(value, rel=1e-9, abs=1e-12), key
+        assert _same(cand["value"], value), key
         if not decided or value is None:
             expected = "undecided"
         else:

@@ -23,6 +23,8 @@ BOTTOM = {
     f"{PACKAGE}.io",
     f"{PACKAGE}.config",
     f"{PACKAGE}.stage",
+    f"{PACKAGE}.machine",
+    f"{PACKAGE}.verdicts",
 }
 #: The stage subpackages, one per rule file, from the bottom up: a stage may import those
 #: of a lower rank (geometry and cases share the lowest), never one of a higher rank. The

@@ -6,6 +6,7 @@ import ast
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
+from cathode_dem import verdicts
 from cathode_dem.config import ConfigError
 from cathode_dem.vocabulary import FIGURE_NAMES, MOVIES
 
@@ -78,8 +79,12 @@ def sweep_groups(cases: Sequence[dict]) -> dict[tuple[str, str], list[dict]]:
     return out
 
 
-def figure_footnote(study: dict, reductions: dict) -> str:
-    """The line under every figure: the preset and the reductions its numbers carry."""
+def figure_footnote(
+    study: dict, reductions: dict, cases: Sequence[dict] = (), record: dict | None = None
+) -> str:
+    """The line under a figure: the preset, the reductions its numbers carry and, for a
+    figure whose ``cases`` differ in one factor, the comparison check's verdict on that
+    comparison at this divisor (``record``: ``verdicts.load()``)."""
     divisor = reductions["stiffness_divisor"]
     text = f"Preset {study['preset']} (study {study['name']}): Young's moduli / {divisor:g}"
     text += " (the study's own reduction)" if divisor == 1000 else " (the study: / 1000)"
@@ -89,9 +94,11 @@ def figure_footnote(study: dict, reductions: dict) -> str:
     text += (
         f"; CED x {(1000.0 / divisor) ** reductions['cohesion_exponent']:g}, gravity x "
         f"{reductions['gravity_factor']:g}, densities x {reductions['density_factor']:g}."
-        " What the reduction keeps of the study's comparisons: docs/model.md."
     )
-    return text
+    comparison = verdicts.compared_factor(cases) if cases else None
+    if comparison:
+        text += " " + verdicts.caption_line(record or {}, comparison, divisor)
+    return text + " What the reduction keeps of the study's comparisons: docs/model.md."
 
 
 def target_split(

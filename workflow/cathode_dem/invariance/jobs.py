@@ -43,6 +43,7 @@ from cathode_dem.invariance.configuration import (
 )
 from cathode_dem.invariance.running import Progress, progress_to_stderr, read_die_dump
 from cathode_dem.io import read_json, write_json
+from cathode_dem.machine import describe
 
 #: The two comparisons: what varies, and which value is subtracted from which (speed: the
 #: slower case's, config ``invariance.speed``, minus the faster's; E and C by default).
@@ -269,6 +270,7 @@ def comparison_check(results: list[dict], comparison: str, command: str = "") ->
         "difference": f"{first} minus {second} ({factor})",
         "date": time.strftime("%Y-%m-%d %H:%M %Z"),
         "command": command,
+        "machine": describe(),
         "protocol": sorted({r["protocol"] for r in results}),
         "cohesion": sorted({r["cohesion"] for r in results}),
         # the stroke each run made (whole thermo intervals: within a few % of the requested)

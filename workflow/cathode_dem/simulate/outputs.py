@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cathode_dem import verdicts
 from cathode_dem.io import write_json
 from cathode_dem.properties.contacts import contact_pairs
 from cathode_dem.simulate import liggghts_log, materials, runplan, snapshots, steady_state
@@ -161,6 +162,10 @@ def write_case_outputs(
     final = snaps[-1]
     reductions = dict(plan["reductions"])
     reductions["measured_in_final_state"] = mean_overlap(final)
+    # what the comparison check found at this divisor, as recorded when this run ended
+    reductions["comparison_check"] = verdicts.for_divisor(
+        verdicts.load(), plan["reductions"]["stiffness_divisor"]
+    )
     if progress.get("initial_state"):  # what the packed start really held
         reductions["initial_state"] = {**reductions["initial_state"], **progress["initial_state"]}
     record = {

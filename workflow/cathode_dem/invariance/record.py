@@ -1,0 +1,93 @@
+"""Record a comparison check's verdicts in config/comparison_verdicts.yaml.
+
+    python -m cathode_dem.invariance.record results/invariance/full/check_cohesion.json
+
+The check takes hours; the record is what every study run (run.json, ``reductions``)
+and every figure showing the comparison read (``cathode_dem.verdicts``). Only a check
+of the full protocol is recorded: the quick and test protocols' plugs are too small
+to stand for the study.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+
+import yaml
+
+from cathode_dem import verdicts
+from cathode_dem.io import read_json, write_text
+
+RECORDED_PROTOCOL = "full"
+HEADER = """\
+# The comparison check's verdicts per stiffness divisor (docs/model.md, "The comparison
+# check"): a comparison is kept at a divisor when its difference there has the sign and,
+# within a factor 2, the size of the difference at the study's reduction (E/1000),
+# wherever that is decided (beyond twice its spread over packing seeds).
+# Written by `python -m cathode_dem.invariance.record <check json>`; do not edit by hand.
+"""
+
+
+def entry_of(check: Mapping) -> dict:
+    """The record's entry for one check: its provenance and, per divisor, each verdict."""
+    if check["protocol"] != [RECORDED_PROTOCOL]:
+        raise ValueError(
+            f"protocol {check['protocol']}: only a check of the {RECORDED_PROTOCOL!r} "
+            "protocol is recorded"
+        )
+    divisors: dict[str, dict] = {}
+    largest = {}
+    for metric, item in check["metrics"].items():
+        judged = item.get("judgement")
+        if judged is None:
+            continue
+        largest[metric] = judged["largest_kept_divisor"]
+        study = judged["study"]
+        for divisor, cand in judged["candidates"].items():
+            divisors.setdefault(f"{float(divisor):g}", {})[metric] = {
+                "verdict": cand["verdict"],
+                "reason": cand.get("reason"),
+                "difference": cand["value"],
+                "spread": cand["spread"],
+                "study_difference": study["value"],
+                "study_spread": study["spread"],
+            }
+    return {
+        "difference": check["difference"],
+        "date": check["date"],
+        "command": check["command"],
+        "machine": check.get("machine"),
+        "seeds": sorted({run["seed"] for run in check["runs"]}),
+        "largest_kept_divisor": largest,
+        "divisors": divisors,
+    }
+
+
+def record(check: Mapping, path: Path = verdicts.RECORD_PATH) -> dict:
+    """Put ``check``'s entry into the record at ``path`` (other comparisons kept)."""
+    current = verdicts.load(path)
+    current[check["comparison"]] = entry_of(check)
+    write_text(path, HEADER + yaml.safe_dump(current, sort_keys=True, width=88))
+    return current
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("checks", nargs="+", type=Path, help="check_<comparison>.json files")
+    parser.add_argument("--record", type=Path, default=verdicts.RECORD_PATH)
+    args = parser.parse_args(argv)
+    for path in args.checks:
+        check = read_json(path)
+        try:
+            record(check, args.record)
+        except ValueError as err:
+            print(f"{path}: {err}", file=sys.stderr)
+            return 2
+        print(f"recorded {check['comparison']} from {path} in {args.record}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
