@@ -6,6 +6,7 @@ import math
 import h5py
 import pandas as pd
 import pytest
+from cathode_dem import verdicts
 from cathode_dem.simulate import snapshots
 from cathode_dem.vocabulary import FIGURE_NAMES
 
@@ -70,6 +71,8 @@ def test_run_record_is_complete_and_physical(smoke_study, case):
     ratio = cost["measured_over_predicted"]["wall_time"]
     assert ratio == pytest.approx(cost["measured"]["wall_time"] / cost["predicted"]["wall_time"])
     assert run["reductions"]["stiffness_divisor"] == 1e6
+    # the comparison check's verdict at this divisor, as recorded in the repository
+    assert run["reductions"]["comparison_check"] == verdicts.for_divisor(verdicts.load(), 1e6)
     assert "LIGGGHTS" in run["software"]["liggghts"]
     for value in _finite_numbers(run):
         assert math.isfinite(value)

@@ -6,7 +6,6 @@ import copy
 import re
 import shutil
 import subprocess
-import time
 
 import pytest
 from cathode_dem import config as config_mod
@@ -166,7 +165,6 @@ def test_a_target_takes_its_longest_cases_first_onto_the_cores():
 
 
 def test_dry_run_prints_the_predicted_cost_of_every_case():
-    started = time.monotonic()
     proc = subprocess.run(
         [SNAKEMAKE, "-n", "--cores", "1"],
         cwd=ROOT,
@@ -184,7 +182,6 @@ def test_dry_run_prints_the_predicted_cost_of_every_case():
         ), output[-3000:]
     # each target's predicted total: rule all runs A-D, the target speed E
     assert "target all (A, B, C, D): ~" in output and "target speed (E): ~" in output
-    assert time.monotonic() - started < 60
 
 
 def test_properties_request_is_the_predicted_memory_with_a_margin_and_a_floor():

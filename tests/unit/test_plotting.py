@@ -323,10 +323,15 @@ def test_every_figure_names_the_preset_and_its_reduction_below_it(
         cases, props, noted / "f.pdf", noted / "f.png", list(study.cases), footnote=note
     )
     assert any(t.get_text() == note for t in fig.texts)
-    with Image.open(noted / "f.png") as b:
-        pixels = np.asarray(b.convert("L"))
-    # the note is inside the saved canvas, at its bottom, not cut off
-    assert pixels[-int(0.04 * len(pixels)) :].min() < 128
+    plain = tmp_path / "plain"
+    plain.mkdir()
+    render_coordination_figure(cases, props, plain / "f.pdf", plain / "f.png", list(study.cases))
+    with Image.open(noted / "f.png") as a, Image.open(plain / "f.png") as b:
+        with_note, without = np.asarray(a.convert("L")), np.asarray(b.convert("L"))
+    # the canvas grew to hold the note: rows below the figure's own height, with ink in them
+    assert with_note.shape[0] > without.shape[0] + 10
+    strip = with_note[without.shape[0] - 5 :]
+    assert (strip < 128).sum() > 200
     paper = targets.figure_footnote(
         {"preset": "paper", "name": "paper"},
         {
