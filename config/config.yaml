@@ -218,6 +218,11 @@ simulation:
   neighbor_skin_bc_diameters: 1.0
   lost_fraction_limit: 0.02  # fail a case losing more than this through walls
   snapshot_every_segments: 1
+  # How the extrudate below the die exit is held. hanging: it hangs from the die in the
+  # open filament tube, its weight pulling it out. belt: its weight is carried, as the
+  # lab's conveyor belt carries the filament it takes away (runplan.filament_support):
+  # only the die's push moves it.
+  filament_support: hanging
 
 steady_state:
   # Stationary when, over the last `window_segments`, every segment ends with the

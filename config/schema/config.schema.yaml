@@ -267,7 +267,8 @@ properties:
     additionalProperties: false
     required: [rayleigh_fraction, gravity, segment_revolutions, thermo_per_segment, max_revolutions,
                mpi_ranks,
-               neighbor_skin_bc_diameters, lost_fraction_limit, snapshot_every_segments]
+               neighbor_skin_bc_diameters, lost_fraction_limit, snapshot_every_segments,
+               filament_support]
     properties:
       rayleigh_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
       gravity:
@@ -282,6 +283,9 @@ properties:
       neighbor_skin_bc_diameters: {type: number, exclusiveMinimum: 0, maximum: 2}
       lost_fraction_limit: {type: number, minimum: 0, maximum: 1}
       snapshot_every_segments: {type: integer, minimum: 1}
+      filament_support:
+        enum: [hanging, belt]
+        description: hanging from the die, or its weight carried as by the lab's belt
   steady_state:
     type: object
     additionalProperties: false

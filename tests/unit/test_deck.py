@@ -154,3 +154,24 @@ def test_flood_feed_offers_the_screws_capacity_and_metered_the_fill_time(
     assert plan["feed_solid_rate"] == pytest.approx(
         feed["packing_fraction"] * plan_geometry["volumes"]["free_volume"] / 2.0
     )
+
+
+def test_the_belt_carries_the_weight_of_the_filament_tube_only(default_config, plan_geometry):
+    assert default_config["simulation"]["filament_support"] == "hanging"
+    hanging = _plan(default_config, plan_geometry, "side_by_side")
+    assert hanging["filament_support"] == {"kind": "hanging"}
+    assert "addforce" not in deck.render_deck(hanging)
+    default_config["simulation"]["filament_support"] = "belt"
+    plan = _plan(default_config, plan_geometry, "side_by_side")
+    support, scaled = plan["filament_support"], plan_geometry["scaled"]
+    cyl = support["cylinder"]
+    # from the die exit down to one BC diameter past the tube's end (the outlet face)
+    assert cyl["zhi"] == scaled["z_outlet"]
+    bc = default_config["materials"]["BC"]["diameter"]
+    assert cyl["zlo"] == pytest.approx(scaled["z_filament_end"] - bc)
+    assert cyl["radius"] == plan_geometry["filament"]["radius"]
+    assert support["gravity"] == plan["gravity"]  # the reduced gravity the deck applies
+    text = deck.render_deck(plan)
+    assert f"variable belt_lift atom mass*{deck.deck_number(plan['gravity'])}" in text
+    assert "fix belt all addforce 0.0 0.0 v_belt_lift region belt" in text
+    assert text.index("fix belt ") < text.index("fix integrate")

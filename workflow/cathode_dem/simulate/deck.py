@@ -84,6 +84,20 @@ def physics_lines(numbers: dict) -> list[str]:
     ]
 
 
+def filament_support_lines(support: dict) -> list[str]:
+    """The belt (``runplan.filament_support``): each particle's weight given back upward
+    inside the filament tube; nothing for a hanging filament."""
+    if support["kind"] != "belt":
+        return []
+    c = support["cylinder"]
+    return [
+        f"region belt cylinder z {deck_number(c['x'])} {deck_number(c['y'])} "
+        f"{deck_number(c['radius'])} {deck_number(c['zlo'])} {deck_number(c['zhi'])} units box",
+        f"variable belt_lift atom mass*{deck_number(support['gravity'])}",
+        "fix belt all addforce 0.0 0.0 v_belt_lift region belt",
+    ]
+
+
 def render_deck(plan: dict) -> str:
     """The complete LIGGGHTS input of one case (see module docstring for its variables)."""
     box = " ".join(deck_number(v) for v in plan["box"])
@@ -190,6 +204,7 @@ def render_deck(plan: dict) -> str:
             ]
         else:
             lines.append(f"variable n_pre_{key} equal 0")
+    lines += filament_support_lines(plan["filament_support"])
     lines += [
         "fix integrate all nve/sphere",
         "fix out_am am massflow/mesh mesh outlet_face vec_side 0.0 0.0 -1.0 "

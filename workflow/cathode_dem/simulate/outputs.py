@@ -204,6 +204,7 @@ def write_case_outputs(
             "skin_over_travel_min": min(s["timestep_check"]["skin_over_travel_min"] for s in segs),
         },
         "mpi_ranks": plan["mpi_ranks"],
+        "filament_support": plan["filament_support"]["kind"],
         "cost": predicted_and_measured(plan, segs),
         "reductions": reductions,
         "software": software_versions(workdir),

@@ -236,6 +236,12 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
             feed,
             (feed_cfg["sequential_cycle_segments"], sim_cfg["segment_revolutions"]),
         ),
+        "filament_support": filament_support(
+            sim_cfg["filament_support"],
+            geometry,
+            sim.gravity,
+            config["materials"]["BC"]["diameter"],
+        ),
         "steady_state": config["steady_state"],
         "lost_fraction_limit": sim_cfg["lost_fraction_limit"],
         "snapshot_every_segments": sim_cfg["snapshot_every_segments"],
@@ -249,6 +255,31 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     }
     plan["reductions"]["initial_state"] = initial_state_record(plan["prefill"])
     return plan
+
+
+def filament_support(kind: str, geometry: dict, gravity: float, margin: float) -> dict:
+    """How the extrudate below the die exit is held (``simulation.filament_support``).
+
+    ``hanging``: the filament hangs from the die in the open tube, its weight pulling it
+    out. ``belt``: the weight of everything below the die exit is carried, as the lab's
+    conveyor belt carries the extrudate it moves away: LIGGGHTS adds each particle's
+    weight back upward inside the tube (and ``margin``, one BC diameter, past its end,
+    where the outlet face deletes it), so only the die's push moves the filament.
+    """
+    if kind == "hanging":
+        return {"kind": "hanging"}
+    fil, scaled = geometry["filament"], geometry["scaled"]
+    return {
+        "kind": "belt",
+        "gravity": gravity,
+        "cylinder": {
+            "x": fil["origin"][0],
+            "y": fil["origin"][1],
+            "radius": fil["radius"],
+            "zlo": scaled["z_filament_end"] - margin,
+            "zhi": scaled["z_outlet"],
+        },
+    }
 
 
 def initial_state_record(prefill: dict | None) -> dict:
