@@ -122,3 +122,40 @@ def test_the_verdict_is_under_the_figures_of_its_comparison_only(tmp_path):
     assert "comparison is" not in plain and "comparison against" not in plain
     paper = targets.figure_footnote(STUDY, {**REDUCTIONS, "stiffness_divisor": 1000}, [C, D])
     assert "The cohesion comparison is at the study's own stiffness reduction." in paper
+
+
+@pytest.mark.parametrize(
+    "text, problem",
+    [
+        ("cohesion: [unclosed", "not YAML"),
+        ("- a list\n", "not a mapping of comparisons"),
+        ("viscosity: {}\n", "'viscosity' is not a comparison"),
+        ("cohesion: {date: x}\n", "cohesion: needs date, command, machine"),
+        (
+            "cohesion: {date: x, command: c, machine: m, largest_kept_divisor: {}, divisors:"
+            " {'1e+06': {porosity: {verdict: maybe}}}}\n",
+            "cohesion.divisors.1e+06.porosity.verdict = 'maybe': one of kept, not kept",
+        ),
+    ],
+)
+def test_a_damaged_record_is_one_line_naming_the_file(tmp_path, text, problem):
+    from cathode_dem.config import ConfigError
+
+    path = tmp_path / "comparison_verdicts.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError) as err:
+        verdicts.load(path)
+    message = str(err.value)
+    assert message.startswith(f"{path}: ") and problem in message and "\n" not in message
+
+
+def test_the_recorded_verdicts_of_the_repository_read(tmp_path):
+    """The committed record is what run.json and the figures read: it must load."""
+    saved = verdicts.load()
+    assert verdicts.for_divisor(saved, 1e6)["cohesion"]["status"] == "checked"
+
+
+def test_the_command_line_names_a_damaged_check_file(tmp_path, capsys):
+    (tmp_path / "check.json").write_text('{"comparison": "coh')
+    assert record.main([str(tmp_path / "check.json"), "--record", str(tmp_path / "v.yaml")]) == 2
+    assert "check.json" in capsys.readouterr().err

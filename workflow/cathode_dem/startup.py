@@ -2,7 +2,8 @@
 
 :func:`validate` checks the configuration (``config``: schema, then the rules a schema
 cannot express), the lab geometry file (``geometry.lab.check_lab_parameters``), the
-case table (``cases.table.read_cases``) and the cases the figures name; rules/common.smk
+case table (``cases.table.read_cases``), the cases the figures name and the comparison
+check's recorded verdicts (``verdicts.load``); rules/common.smk
 then checks each case's predicted cost (``budget.check``). Every mistake is one
 ``ConfigError`` line naming the key, the value and what is allowed. This module stands
 above the stages whose inputs it checks; ``config`` below them all.
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from cathode_dem import verdicts
 from cathode_dem.cases.table import read_cases
 from cathode_dem.config import ROOT, check_figures, check_semantics, validate_schema
 from cathode_dem.geometry.lab import check_lab_parameters
@@ -28,4 +30,5 @@ def validate(config: dict, root: Path = ROOT) -> list[dict]:
     check_lab_parameters(config, root)
     cases = read_cases(Path(root) / config["cases"], config)
     check_figures(config, [c["case"] for c in cases])
+    verdicts.load()  # the comparison check's record, read into run.json and the figures
     return cases

@@ -14,13 +14,17 @@ from pathlib import Path
 
 import yaml
 
-from cathode_dem.config import ROOT
+from cathode_dem.config import ROOT, ConfigError
 
 RECORD_PATH = ROOT / "config" / "comparison_verdicts.yaml"
 #: The study's own stiffness divisor: the reference every comparison is judged against.
 STUDY_DIVISOR = 1000.0
 #: The case-matrix column each comparison varies.
 COMPARISON_FACTOR = {"feeding": "feeding", "cohesion": "cohesion", "speed": "rpm"}
+#: The verdicts a comparison can get at a divisor (``invariance.comparisons``).
+VERDICTS = ("kept", "not kept", "undecided")
+#: What each comparison's entry holds besides its divisors (``invariance.record``).
+ENTRY_KEYS = ("date", "command", "machine", "largest_kept_divisor", "divisors")
 #: How the check names its metrics in a caption.
 METRIC_WORDS = {
     "porosity": "porosity",
@@ -31,11 +35,45 @@ METRIC_WORDS = {
 
 
 def load(path: str | Path = RECORD_PATH) -> dict:
-    """The recorded verdicts (``{}`` when nothing has been recorded)."""
+    """The recorded verdicts (``{}`` when nothing has been recorded).
+
+    Raises ConfigError, naming the file and what is wrong, for a record that does not
+    parse or is not shaped as ``invariance.record`` writes it: checked at start-up, so
+    a damaged record stops the workflow before any job, not a finished run.
+    """
     path = Path(path)
     if not path.exists():
         return {}
-    return yaml.safe_load(path.read_text()) or {}
+    try:
+        record = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: not YAML ({' '.join(str(err).split())})") from None
+    problem = _shape_problem(record)
+    if problem:
+        raise ConfigError(
+            f"{path}: {problem}; rewrite it with python -m cathode_dem.invariance.record"
+        )
+    return record
+
+
+def _shape_problem(record: object) -> str | None:
+    """What makes ``record`` not a verdict record (None: nothing)."""
+    if not isinstance(record, dict):
+        return "not a mapping of comparisons"
+    for comparison, entry in record.items():
+        if comparison not in COMPARISON_FACTOR:
+            return f"{comparison!r} is not a comparison ({', '.join(COMPARISON_FACTOR)})"
+        if not isinstance(entry, dict) or any(k not in entry for k in ENTRY_KEYS):
+            return f"{comparison}: needs {', '.join(ENTRY_KEYS)}"
+        for divisor, metrics in (entry["divisors"] or {}).items():
+            for metric, found in (metrics or {}).items():
+                verdict = found.get("verdict") if isinstance(found, dict) else None
+                if verdict not in VERDICTS:
+                    return (
+                        f"{comparison}.divisors.{divisor}.{metric}.verdict = {verdict!r}: "
+                        f"one of {', '.join(VERDICTS)}"
+                    )
+    return None
 
 
 def for_divisor(record: Mapping, divisor: float) -> dict:

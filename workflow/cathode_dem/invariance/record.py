@@ -79,8 +79,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--record", type=Path, default=verdicts.RECORD_PATH)
     args = parser.parse_args(argv)
     for path in args.checks:
-        check = read_json(path)
-        try:
+        try:  # a damaged file (DamagedFileError) or a check of another protocol
+            check = read_json(path)
             record(check, args.record)
         except ValueError as err:
             print(f"{path}: {err}", file=sys.stderr)
