@@ -84,15 +84,22 @@ def physics_lines(numbers: dict) -> list[str]:
     ]
 
 
+def cylinder_region(name: str, c: dict, extra: str = "") -> str:
+    """A region along z (``c``: x, y, radius, zlo, zhi, as the plan gives them)."""
+    return (
+        f"region {name} cylinder z {deck_number(c['x'])} {deck_number(c['y'])} "
+        f"{deck_number(c['radius'])} {deck_number(c['zlo'])} {deck_number(c['zhi'])} "
+        f"units box{extra}"
+    )
+
+
 def filament_support_lines(support: dict) -> list[str]:
     """The belt (``runplan.filament_support``): each particle's weight given back upward
     inside the filament tube; nothing for a hanging filament."""
     if support["kind"] != "belt":
         return []
-    c = support["cylinder"]
     return [
-        f"region belt cylinder z {deck_number(c['x'])} {deck_number(c['y'])} "
-        f"{deck_number(c['radius'])} {deck_number(c['zlo'])} {deck_number(c['zhi'])} units box",
+        cylinder_region("belt", support["cylinder"]),
         f"variable belt_lift atom mass*{deck_number(support['gravity'])}",
         "fix belt all addforce 0.0 0.0 v_belt_lift region belt",
     ]
@@ -174,12 +181,7 @@ def render_deck(plan: dict) -> str:
             f'  "variable n_in_{key} equal 0"',
         ]
     if prefill and not packed:
-        c = prefill["cylinder"]
-        lines.append(
-            f"region prefill cylinder z {deck_number(c['x'])} {deck_number(c['y'])} "
-            f"{deck_number(c['radius'])} {deck_number(c['zlo'])} {deck_number(c['zhi'])} "
-            "units box volume_limit 1e-24"
-        )
+        lines.append(cylinder_region("prefill", prefill["cylinder"], " volume_limit 1e-24"))
     for ptype in ("AM", "BC"):
         key = ptype.lower()
         if packed:
