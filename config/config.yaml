@@ -174,7 +174,13 @@ geometry:
   # last 0.67 flight turns, where the flood-fed paste is compacted into the die
   # (~4.6e4 particles at a solid fraction of 0.55; 10 % would hold 7.3e4).
   keep_length_fraction: 0.05
-  filament_length_diameters: 5.0
+  # The filament tube after the die exit, in outlet diameters. 2 (120 um), not the
+  # study's 5: the section needs >= 1000 particles, ~90 um of filament at the ~11 per um
+  # measured, plus one AM diameter of end margin at each end; no entry length is needed,
+  # since over 3.1-4.0 revolutions of case C the bin at the die exit was as dense as the
+  # bins down the tube (docs/model.md, "How long the tube must be"). A shorter tube fills
+  # sooner (the filament grows ~250 um per revolution).
+  filament_length_diameters: 2.0
   min_clearance: 2.0e-6  # screw-screw and screw-barrel, below a BC radius
   resolution: {}
 
@@ -187,6 +193,14 @@ feed:
   # Insertion blocks reach this many AM diameters above their base (just above the
   # screws): the flood pile stays a few diameters deep, not the whole throat.
   inlet_height_am_diameters: 4.0
+  # Where the insertion blocks start (simulate/feed_layer.py). above_screws: above the
+  # screws' top cones, so the flood pile fills the throat around the cones up to the
+  # blocks' top (~3.7e4 particles in the default, which wait there). cut_plane: one
+  # insertion margin above the screws' cut plane, beside the cones (cut out of each block),
+  # so the layer is only inlet_height_am_diameters deep; at the default's gravity
+  # (1e-3 g) the pile's weight is ~1e-3 of the cohesive stress and never pressed powder
+  # into the screws.
+  inlet_base: above_screws
   packing_fraction: 0.55
   velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat
   # One insertion batch fills at most this share of the inlet block.

@@ -35,6 +35,7 @@ feed:
   batch_fill_fraction: 0.1
   sequential_cycle_segments: 20
   prefill: {region: none, volume_fraction: 0.3}
+  inlet_base: above_screws  # the study's hopper, above the screws
 
 simulation:
   rayleigh_fraction: 0.2

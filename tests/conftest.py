@@ -88,9 +88,9 @@ def plan_geometry() -> dict:
             "screw_right": {"origin": [5e-5, 0, 0], "axis": [-0.1, 0, 0.995], "sense": -1},
         },
         "inlets": {
-            "premix": {"block": [-1e-4, 1e-4, -5e-5, 5e-5, 3e-4, 4e-4]},
-            "am": {"block": [-1e-4, -1e-5, -5e-5, 5e-5, 3e-4, 4e-4]},
-            "bc": {"block": [1e-5, 1e-4, -5e-5, 5e-5, 3e-4, 4e-4]},
+            "premix": {"block": [-1e-4, 1e-4, -5e-5, 5e-5, 3.5e-4, 4e-4]},
+            "am": {"block": [-1e-4, -1e-5, -5e-5, 5e-5, 3.5e-4, 4e-4]},
+            "bc": {"block": [1e-5, 1e-4, -5e-5, 5e-5, 3.5e-4, 4e-4]},
         },
         "box": [-2e-4, 2e-4, -2e-4, 2e-4, -4e-4, 5e-4],
         "volumes": {
@@ -108,6 +108,10 @@ def plan_geometry() -> dict:
             "pitch_feed": 4.8e-4,
             "z_outlet": 0.0,
             "z_throat_bottom": 3e-4,
+            "z_throat_top": 4.1e-4,
+            "z_top_cone_base": 3e-4,
+            "z_screw_top": 3.4e-4,
+            "top_cone_base_diameter": 8e-5,
             "z_die_top": 1.8e-4,
             "z_filament_end": -1.8e-4,
         },

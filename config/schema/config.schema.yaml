@@ -242,11 +242,14 @@ properties:
     type: object
     additionalProperties: false
     required: [mode, packing_fraction, velocity, batch_fill_fraction, sequential_cycle_segments,
-               prefill]
+               prefill, inlet_base]
     properties:
       mode: {type: string, enum: [flood, metered]}
       flood_factor: {type: number, minimum: 0.1, maximum: 10}
       inlet_height_am_diameters: {type: number, minimum: 1}
+      inlet_base:
+        enum: [above_screws, cut_plane]
+        description: insertion blocks above the screws' top cones, or beside them from the cut plane up
       prefill:
         type: object
         additionalProperties: false

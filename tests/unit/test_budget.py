@@ -193,14 +193,18 @@ def test_properties_request_is_the_predicted_memory_with_a_margin_and_a_floor():
     assert budget.properties_request_mb(4000.2) == 5001  # rounded up, never down
 
 
-def test_dry_run_asks_each_properties_job_for_its_predicted_memory(default_config):
+def test_dry_run_asks_each_properties_job_for_its_predicted_memory(default_config, tmp_path):
     """The dry run's properties jobs request what the budget predicts, not a fixed figure,
     and the start-up report names the inputs the contrast cap overrides."""
     from cathode_dem import budget
 
-    predictions = {p["case"]: p for p in _check(copy.deepcopy(default_config))}
+    # a finer voxel grid than the default's, so every request lies above the floor
+    finer = {"properties": {"voxels_per_bc_diameter": 16}}
+    overlay = tmp_path / "finer.yaml"
+    overlay.write_text("properties:\n  voxels_per_bc_diameter: 16\n")
+    predictions = {p["case"]: p for p in _check(deep_merge(default_config, finer))}
     proc = subprocess.run(
-        [SNAKEMAKE, "-n", "--cores", "1"],
+        [SNAKEMAKE, "-n", "--cores", "1", "--configfile", "config/config.yaml", str(overlay)],
         cwd=ROOT,
         capture_output=True,
         text=True,

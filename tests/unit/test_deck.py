@@ -1,5 +1,6 @@
 """Run plan and LIGGGHTS deck for each feeding strategy."""
 
+import copy
 import math
 
 import pytest
@@ -175,3 +176,27 @@ def test_the_belt_carries_the_weight_of_the_filament_tube_only(default_config, p
     assert f"variable belt_lift atom mass*{deck.deck_number(plan['gravity'])}" in text
     assert "fix belt all addforce 0.0 0.0 v_belt_lift region belt" in text
     assert text.index("fix belt ") < text.index("fix integrate")
+
+
+def test_a_cut_plane_feed_inserts_beside_the_screw_cones(default_config, plan_geometry):
+    """feed.inlet_base cut_plane: each inlet region is its block less both screws' top
+    cones, the insertion stream slows to the open part of the block, and the feed layer
+    the cost prediction counts is thinner than above the screws."""
+    above = _plan(default_config, plan_geometry, "side_by_side")
+    config = copy.deepcopy(default_config)
+    config["feed"]["inlet_base"] = "cut_plane"
+    plan = _plan(config, plan_geometry, "side_by_side")
+    text = deck.render_deck(plan)
+    for key in ("am", "bc"):
+        assert (
+            f"region inlet_{key} intersect 3 inlet_{key}_box inlet_{key}_cone0 inlet_{key}_cone1"
+            in text
+        )
+        assert f"region inlet_{key}_cone0 cone z " in text and "side out" in text
+        assert f"region inlet_{key} ntry_mc" in text
+    for ptype in ("AM", "BC"):
+        feed = plan["feed"][ptype]
+        assert 0.0 < feed["open_fraction"] < 1.0
+        assert feed["block"][4] < above["feed"][ptype]["block"][4]
+    assert plan["feed_layer_volume"] < above["feed_layer_volume"]
+    assert "intersect" not in deck.render_deck(above)

@@ -93,6 +93,27 @@ def cylinder_region(name: str, c: dict, extra: str = "") -> str:
     )
 
 
+def inlet_region_lines(name: str, feed: dict) -> list[str]:
+    """An insertion region: the feed's block, less the cones cut out of it (feed_layer)."""
+    block = " ".join(deck_number(v) for v in feed["block"])
+    if not feed["exclusions"]:
+        return [f"region {name} block {block} units box volume_limit 1e-24"]
+    lines = [f"region {name}_box block {block} units box volume_limit 1e-24"]
+    parts = [f"{name}_box"]
+    for k, c in enumerate(feed["exclusions"]):
+        numbers = " ".join(
+            deck_number(c[key]) for key in ("x", "y", "radius_lo", "radius_hi", "zlo", "zhi")
+        )
+        lines.append(
+            f"region {name}_cone{k} cone z {numbers} side out units box volume_limit 1e-24"
+        )
+        parts.append(f"{name}_cone{k}")
+    lines.append(
+        f"region {name} intersect {len(parts)} {' '.join(parts)} units box volume_limit 1e-24"
+    )
+    return lines
+
+
 def filament_support_lines(support: dict) -> list[str]:
     """The belt (``runplan.filament_support``): each particle's weight given back upward
     inside the filament tube; nothing for a hanging filament."""
@@ -164,9 +185,8 @@ def render_deck(plan: dict) -> str:
     for ptype in ("AM", "BC"):
         key = ptype.lower()
         feed = plan["feed"][ptype]
-        block = " ".join(deck_number(v) for v in feed["block"])
+        lines += inlet_region_lines(f"inlet_{key}", feed)
         lines += [
-            f"region inlet_{key} block {block} units box volume_limit 1e-24",
             f'if "${{feed_{key}}} == 1" then &',
             f'  "fix feed_{key} {key} insert/rate/region seed {plan["seeds"][ptype][2]} '
             f"distributiontemplate dist_{key} nparticles INF "

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from cathode_dem.simulate import groups, materials
+from cathode_dem.simulate import feed_layer, groups, materials
 from cathode_dem.vocabulary import FEEDING_INLETS, PARTICLE_TYPES
 
 #: Config sections the plan reads; a change elsewhere never reruns a simulation.
@@ -139,20 +139,26 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     feed = {}
     for ptype in PARTICLE_TYPES:
         inlet = FEEDING_INLETS[strategy][ptype]
-        block = inlet_block(inlets[inlet]["block"], feed_cfg, sim.diameter["AM"])
+        block = feed_layer.inlet_block(
+            inlets[inlet]["block"], feed_cfg, sim.diameter["AM"], geometry["scaled"]
+        )
+        cut_out = feed_layer.exclusions(block, feed_cfg, geometry)
+        open_share = feed_layer.open_fraction(block, cut_out)
         share = volume_share[ptype]
         if strategy == "sequential":
             # One powder at a time, at the rate that gives its volume fraction over a cycle.
             share /= time_share(feed_cfg["sequential_cycle_segments"], ptype, formulation)
         mass_rate = solid_rate * share * sim.density[ptype]
         particle_volume = math.pi / 6.0 * sim.diameter[ptype] ** 3
-        velocity = _feed_velocity(block, solid_rate * share, feed_cfg)
+        velocity = _feed_velocity(block, open_share, solid_rate * share, feed_cfg)
         feed[ptype] = {
             "block": block,
+            "exclusions": cut_out,
+            "open_fraction": open_share,
             "mass_rate": mass_rate,
             "volume_rate": solid_rate * share,
             "insert_every": _insert_every(
-                block, solid_rate * share, particle_volume, dt, velocity, feed_cfg
+                block, open_share, solid_rate * share, particle_volume, dt, velocity, feed_cfg
             ),
             "velocity": velocity,
         }
@@ -194,7 +200,8 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "max_revolutions": sim_cfg["max_revolutions"],
         "feed_packing_fraction": feed_cfg["packing_fraction"],
         "free_volume": geometry["volumes"]["free_volume"],
-        "feed_layer_volume": feed_layer_volume(
+        "feed_inlet_base": feed_cfg["inlet_base"],
+        "feed_layer_volume": feed_layer.layer_volume(
             feed_cfg["mode"], geometry, max(f["block"][5] for f in feed.values())
         ),
         "filament_volume": geometry["volumes"]["filament_volume"],
@@ -357,25 +364,28 @@ def _prefill(
     }
 
 
-def _feed_velocity(block, volume_rate, feed_cfg) -> float:
+def _feed_velocity(block, open_share, volume_rate, feed_cfg) -> float:
     """Insertion speed: the configured one, or faster when the inlet needs it to pass the rate.
 
-    Each batch fills ``batch_fill_fraction`` of the block and must leave it
-    before the next batch arrives, so the stream needs volume_rate / (fraction * area).
+    Each batch fills ``batch_fill_fraction`` of the block's open part (``open_share`` of
+    it, outside cut-out cones) and must leave it before the next batch arrives, so the
+    stream needs volume_rate / (fraction * open area).
     """
-    area = (block[1] - block[0]) * (block[3] - block[2])
+    area = (block[1] - block[0]) * (block[3] - block[2]) * open_share
     return max(feed_cfg["velocity"], volume_rate / (feed_cfg["batch_fill_fraction"] * area))
 
 
-def _insert_every(block, volume_rate, particle_volume, dt, velocity, feed_cfg) -> int:
+def _insert_every(block, open_share, volume_rate, particle_volume, dt, velocity, feed_cfg) -> int:
     """Steps between insertion batches.
 
-    A batch fills at most ``batch_fill_fraction`` of the inlet block, and the
-    previous batch has moved a quarter of the block height before the next
+    A batch fills at most ``batch_fill_fraction`` of the inlet block's open part, and
+    the previous batch has moved a quarter of the block height before the next
     arrives, so the feed is a stream rather than a few large slugs; a batch
     holds at least one particle.
     """
-    block_volume = (block[1] - block[0]) * (block[3] - block[2]) * (block[5] - block[4])
+    block_volume = (
+        (block[1] - block[0]) * (block[3] - block[2]) * (block[5] - block[4]) * open_share
+    )
     by_volume = feed_cfg["batch_fill_fraction"] * block_volume / (volume_rate * dt)
     by_motion = 0.25 * (block[5] - block[4]) / (velocity * dt)
     at_least_one = math.ceil(particle_volume / (volume_rate * dt))
@@ -397,19 +407,6 @@ def conveying_capacity(scaled: dict, rpm: float) -> float:
     return times_revolutions_per_second(2.0 * area * open_share * scaled["pitch_cut"], rpm)
 
 
-def inlet_block(block: list[float], feed_cfg: dict, am_diameter: float) -> list[float]:
-    """The insertion block: the inlet's block, cut to ``inlet_height_am_diameters`` above its base.
-
-    A flood feed fills whatever the block leaves free; a low block keeps the pile in the
-    throat (particles the screws cannot take yet) a few diameters deep instead of filling
-    the whole throat, which would cost as many particles as the screws hold.
-    """
-    height = feed_cfg.get("inlet_height_am_diameters")
-    if height is None:
-        return list(block)
-    return [*block[:5], min(block[5], block[4] + height * am_diameter)]
-
-
 def feed_solid_rate(feed_cfg: dict, free_volume: float, capacity: float) -> float:
     """Solid volume per second the feeders offer.
 
@@ -421,19 +418,6 @@ def feed_solid_rate(feed_cfg: dict, free_volume: float, capacity: float) -> floa
     if feed_cfg["mode"] == "flood":
         return feed_cfg["flood_factor"] * feed_cfg["packing_fraction"] * capacity
     return feed_cfg["packing_fraction"] * free_volume / feed_cfg["fill_time"]
-
-
-def feed_layer_volume(mode: str, geometry: dict, block_top: float) -> float:
-    """Volume of the flood feed's layer: the throat from its bottom to the inlet blocks' top.
-
-    A flood feed keeps that part of the throat full (the screws' cut-end cones stand in
-    it); a metered feed leaves no layer behind.
-    """
-    if mode != "flood":
-        return 0.0
-    volumes = geometry["volumes"]
-    height = block_top - geometry["scaled"]["z_throat_bottom"]
-    return max(0.0, volumes["throat_area"] * height - volumes["screw_volume_in_throat"])
 
 
 #: Single-core throughput of this contact model in a filled default extruder (~85 000

@@ -1,0 +1,123 @@
+"""Where the flood feed enters the throat, and how much powder its layer holds.
+
+The screws' top cones stand in the throat above the cut plane. With the insertion blocks
+above them (``feed.inlet_base: above_screws``), the flood pile fills the throat around
+the cones up to the blocks' top: ~40 % of a filled default case's particles, which only
+wait there. With ``cut_plane`` the blocks start one insertion margin above the cut plane,
+beside the cones (cut out of each block as z-aligned cones one margin wider than the
+screws' cones), so the layer is only ``inlet_height_am_diameters`` deep. At the
+default's gravity the pile's weight is a thousandth of the cohesive stress, so the layer
+above the channel mouths never pressed powder into the screws; what feeds them is the
+powder at the mouth.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+INLET_BASES = ("above_screws", "cut_plane")
+
+
+def _axis_x(screw: dict, z: float) -> float:
+    """x of a screw's axis at height z (the axes lie in the x-z plane)."""
+    (ox, _, oz), (ax, _, az) = screw["origin"], screw["axis"]
+    return ox + ax * (z - oz) / az
+
+
+def cone_radius(scaled: dict, z: float) -> float:
+    """Radius of a screw's top cone at height z (0 above its apex, the base radius below)."""
+    base, apex = scaled["z_top_cone_base"], scaled["z_screw_top"]
+    share = (apex - z) / (apex - base)
+    return 0.5 * scaled["top_cone_base_diameter"] * min(1.0, max(0.0, share))
+
+
+def screw_top_exclusions(geometry: dict, zlo: float, zhi: float, margin: float) -> list[dict]:
+    """The z-aligned cones the insertion blocks leave out between zlo and zhi: each
+    screw's top cone, widened by ``margin`` and by its axis's sideways shift over the band
+    (the axes tilt by a few degrees, so a vertical cone holds the tilted one)."""
+    scaled = geometry["scaled"]
+    out = []
+    for name, screw in sorted(geometry["screws"].items()):
+        x_lo, x_hi = _axis_x(screw, zlo), _axis_x(screw, zhi)
+        widen = margin + abs(x_hi - x_lo)
+        out.append(
+            {
+                "screw": name,
+                "x": 0.5 * (x_lo + x_hi),
+                "y": 0.0,
+                "radius_lo": cone_radius(scaled, zlo) + widen,
+                "radius_hi": cone_radius(scaled, zhi) + widen,
+                "zlo": zlo,
+                "zhi": zhi,
+            }
+        )
+    return out
+
+
+def inlet_block(
+    block: list[float], feed_cfg: dict, am_diameter: float, scaled: dict
+) -> list[float]:
+    """The insertion block: the inlet's footprint, from its base to
+    ``inlet_height_am_diameters`` above it. ``above_screws`` keeps the geometry's base
+    (above the cones); ``cut_plane`` lowers it to one insertion margin above the cut plane
+    (the margin the geometry keeps between the block and the throat's lid)."""
+    height = feed_cfg.get("inlet_height_am_diameters")
+    base = block[4]
+    if feed_cfg["inlet_base"] == "cut_plane":
+        margin = scaled["z_throat_top"] - block[5]
+        base = scaled["z_throat_bottom"] + margin
+    top = block[5] if height is None else min(block[5], base + height * am_diameter)
+    return [*block[:4], base, top]
+
+
+def exclusions(block: list[float], feed_cfg: dict, geometry: dict) -> list[dict]:
+    """The cones cut out of an insertion block (none above the screws)."""
+    if feed_cfg["inlet_base"] != "cut_plane":
+        return []
+    margin = geometry["scaled"]["z_throat_top"] - geometry["inlets"]["premix"]["block"][5]
+    return screw_top_exclusions(geometry, block[4], block[5], margin)
+
+
+def open_fraction(block: list[float], cones: list[dict], points_per_axis: int = 40) -> float:
+    """Share of the block's volume outside the cut-out cones (a midpoint grid)."""
+    if not cones:
+        return 1.0
+    axes = [
+        block[2 * k]
+        + (np.arange(points_per_axis) + 0.5) / points_per_axis * (block[2 * k + 1] - block[2 * k])
+        for k in range(3)
+    ]
+    x, y, z = np.meshgrid(*axes, indexing="ij")
+    inside = np.zeros(x.shape, dtype=bool)
+    for c in cones:
+        t = (z - c["zlo"]) / (c["zhi"] - c["zlo"])
+        radius = c["radius_lo"] + t * (c["radius_hi"] - c["radius_lo"])
+        inside |= (x - c["x"]) ** 2 + (y - c["y"]) ** 2 < radius**2
+    return float(1.0 - inside.mean())
+
+
+def _cone_volume_below(scaled: dict, z: float) -> float:
+    """Volume of one screw's top cone between its base and height z."""
+    base = scaled["z_top_cone_base"]
+    if z <= base:
+        return 0.0
+    r0, r1 = cone_radius(scaled, base), cone_radius(scaled, z)
+    h = min(z, scaled["z_screw_top"]) - base
+    return math.pi * h / 3.0 * (r0 * r0 + r0 * r1 + r1 * r1)
+
+
+def layer_volume(mode: str, geometry: dict, block_top: float) -> float:
+    """Volume of the flood feed's layer: the throat from its bottom to the inlet blocks'
+    top, less the screws' top cones below that height (the meshes' volume in the throat,
+    times the share of an ideal cone below a block top that cuts the cones). A metered
+    feed leaves no layer."""
+    if mode != "flood":
+        return 0.0
+    scaled, volumes = geometry["scaled"], geometry["volumes"]
+    height = block_top - scaled["z_throat_bottom"]
+    cones = volumes["screw_volume_in_throat"]
+    if block_top < scaled["z_screw_top"]:
+        cones *= _cone_volume_below(scaled, block_top) / _cone_volume_below(scaled, math.inf)
+    return max(0.0, volumes["throat_area"] * height - cones)
