@@ -355,7 +355,7 @@ limits:
     # 16 GB laptop can give one job. The default predicts ~1000 MB for each.
     memory_mb: 8000
     # ~7 GB at 230 B per voxel; the 300^3 benchmark packing (2.7e7) solves in ~17 s.
-    # The default's grid: 432 x 96 x 96 = 4.0e6.
+    # The default's grid (a 100 um section of the 120 um tube): ~1.3e6.
     voxels: 3.0e+7
     # ~20 min at the measured ~1.2 us per point; the porosity's standard error is then
     # 1.6e-5, far below the voxel error. The default uses 2e5.
