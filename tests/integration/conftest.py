@@ -101,3 +101,39 @@ def finished_segments(progress: Path) -> list[dict]:
         return json.loads(progress.read_text())["segments"]
     except (FileNotFoundError, json.JSONDecodeError):
         return []
+
+
+def run_small_deck(folder: Path, plan: dict, domain: list[float], lines: list[str]) -> str:
+    """Run a small LIGGGHTS deck in ``folder``: the granular header, a box over ``domain``
+    (xlo xhi ylo yhi zlo zhi) with the plan's physics, then ``lines``. Skips the test when
+    LIGGGHTS is not installed; returns LIGGGHTS's output, asserting that it succeeded."""
+    from cathode_dem.simulate import deck
+
+    if shutil.which("liggghts") is None:
+        pytest.skip("LIGGGHTS not installed")
+    text = "\n".join(
+        [
+            "atom_style granular",
+            "atom_modify map array",
+            "boundary f f f",
+            "newton off",
+            "units si",
+            "communicate single vel yes",
+            f"region domain block {' '.join(str(v) for v in domain)} units box",
+            "create_box 3 domain",
+            *deck.physics_lines(plan),
+            *lines,
+        ]
+    )
+    (folder / "in.small").write_text(text + "\n")
+    proc = subprocess.run(
+        ["liggghts", "-in", "in.small", "-echo", "none", "-log", "none"],
+        cwd=folder,
+        capture_output=True,
+        text=True,
+        errors="replace",
+        timeout=300,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stdout[-2000:]
+    return proc.stdout

@@ -2,12 +2,11 @@
 region, a block less both screws' top cones, never puts a particle within the margin of
 a (tilted) cone, and still takes particles."""
 
-import shutil
-import subprocess
-
 import numpy as np
 import pytest
 from cathode_dem.simulate import deck, feed_layer, runplan
+
+from tests.integration.conftest import run_small_deck
 
 pytestmark = [pytest.mark.integration, pytest.mark.liggghts]
 
@@ -15,27 +14,18 @@ pytestmark = [pytest.mark.integration, pytest.mark.liggghts]
 def test_inserted_particles_keep_the_margin_from_the_screw_cones(
     default_config, plan_geometry, tmp_path
 ):
-    if shutil.which("liggghts") is None:
-        pytest.skip("LIGGGHTS not installed")
     default_config["feed"]["inlet_base"] = "cut_plane"
     case = {"case": "A", "feeding": "premix", "cohesion": "low", "rpm": 500}
     plan = runplan.build_plan(default_config, case, plan_geometry)
     feed = plan["feed"]["AM"]
-    x0, x1, y0, y1, z0, z1 = feed["block"]
+    x0, x1, _, _, z0, z1 = feed["block"]
     mat = plan["materials"]
     radius = 0.5 * mat["diameter"]["AM"]
-    box = plan_geometry["box"]
-    text = "\n".join(
+    run_small_deck(
+        tmp_path,
+        plan,
+        plan_geometry["box"],
         [
-            "atom_style granular",
-            "atom_modify map array",
-            "boundary f f f",
-            "newton off",
-            "units si",
-            "communicate single vel yes",
-            f"region domain block {' '.join(str(v) for v in box)} units box",
-            "create_box 3 domain",
-            *deck.physics_lines(plan),
             f"fix template all particletemplate/sphere 15485863 atom_type 1 density constant "
             f"{mat['density']['AM']} radius constant {radius} volume_limit 1e-24",
             "fix dist all particledistribution/discrete 32452843 1 template 1.0",
@@ -46,19 +36,8 @@ def test_inserted_particles_keep_the_margin_from_the_screw_cones(
             "vel constant 0.0 0.0 0.0 region inlet_am ntry_mc 2000",
             "run 50",
             "write_dump all custom inserted.dump id x y z",
-        ]
+        ],
     )
-    (tmp_path / "in.feed").write_text(text + "\n")
-    proc = subprocess.run(
-        ["liggghts", "-in", "in.feed", "-echo", "none", "-log", "none"],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        errors="replace",
-        timeout=300,
-        check=False,
-    )
-    assert proc.returncode == 0, proc.stdout[-2000:]
     xyz = np.loadtxt(tmp_path / "inserted.dump", skiprows=9, usecols=(1, 2, 3), ndmin=2)
     assert len(xyz) > 50
     x, y, z = xyz.T
@@ -69,7 +48,7 @@ def test_inserted_particles_keep_the_margin_from_the_screw_cones(
     scaled = plan_geometry["scaled"]
     margin = scaled["z_throat_top"] - plan_geometry["inlets"]["premix"]["block"][5]
     for screw in plan_geometry["screws"].values():
-        axis_x = np.array([feed_layer._axis_x(screw, h) for h in z])
+        axis_x = np.array([feed_layer.axis_x(screw, h) for h in z])
         cone = np.array([feed_layer.cone_radius(scaled, h) for h in z])
         clearance = np.hypot(x - axis_x, y) - cone
         assert clearance.min() >= margin * 0.999

@@ -1,11 +1,10 @@
 """The belt (``simulation.filament_support: belt``) in real LIGGGHTS: inside the filament
 tube a particle's weight is carried, above the die exit it still falls."""
 
-import shutil
-import subprocess
-
 import pytest
 from cathode_dem.simulate import deck, runplan
+
+from tests.integration.conftest import run_small_deck
 
 pytestmark = [pytest.mark.integration, pytest.mark.liggghts]
 
@@ -13,8 +12,6 @@ pytestmark = [pytest.mark.integration, pytest.mark.liggghts]
 def test_a_particle_in_the_tube_keeps_its_height_and_one_above_falls(
     default_config, plan_geometry, tmp_path
 ):
-    if shutil.which("liggghts") is None:
-        pytest.skip("LIGGGHTS not installed")
     default_config["simulation"]["filament_support"] = "belt"
     case = {"case": "C", "feeding": "side_by_side", "cohesion": "low", "rpm": 500}
     plan = runplan.build_plan(default_config, case, plan_geometry)
@@ -24,18 +21,12 @@ def test_a_particle_in_the_tube_keeps_its_height_and_one_above_falls(
     r = 4 * cyl["radius"]
     mat = plan["materials"]
     steps = 20000
-    text = "\n".join(
+    domain = [x - r, x + r, y - r, y + r, cyl["zlo"] - r, z_die + r]
+    output = run_small_deck(
+        tmp_path,
+        plan,
+        domain,
         [
-            "atom_style granular",
-            "atom_modify map array",
-            "boundary f f f",
-            "newton off",
-            "units si",
-            "communicate single vel yes",
-            f"region domain block {x - r} {x + r} {y - r} {y + r} {cyl['zlo'] - r} "
-            f"{z_die + r} units box",
-            "create_box 3 domain",
-            *deck.physics_lines(plan),
             # an AM particle in the tube, a BC particle (other mass) above the die exit
             f"create_atoms 1 single {x} {y} {z_tube} units box",
             f"create_atoms 2 single {x} {y} {z_die} units box",
@@ -47,19 +38,9 @@ def test_a_particle_in_the_tube_keeps_its_height_and_one_above_falls(
             "variable z_die equal z[2]",
             f"run {steps}",
             'print "heights ${z_tube} ${z_die}"',
-        ]
+        ],
     )
-    (tmp_path / "in.belt").write_text(text + "\n")
-    proc = subprocess.run(
-        ["liggghts", "-in", "in.belt", "-echo", "none", "-log", "none"],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
-    assert proc.returncode == 0, proc.stdout[-2000:]
-    line = next(ln for ln in proc.stdout.splitlines() if ln.startswith("heights "))
+    line = next(ln for ln in output.splitlines() if ln.startswith("heights "))
     tube, die = (float(v) for v in line.split()[1:])
     t = steps * plan["dt"]
     fall = 0.5 * plan["gravity"] * t**2

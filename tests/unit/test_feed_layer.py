@@ -48,7 +48,7 @@ def test_cut_out_cones_hold_each_tilted_screw_cone_with_the_margin(plan_geometry
         screw = plan_geometry["screws"][cone["screw"]]
         for z in np.linspace(block[4], block[5], 9):
             # the screw axis at height z, and the cone's radius there plus the margin
-            axis_x = feed_layer._axis_x(screw, z)
+            axis_x = feed_layer.axis_x(screw, z)
             needed = feed_layer.cone_radius(scaled, z) + margin
             t = (z - cone["zlo"]) / (cone["zhi"] - cone["zlo"])
             cut_radius = cone["radius_lo"] + t * (cone["radius_hi"] - cone["radius_lo"])

@@ -20,7 +20,7 @@ import numpy as np
 INLET_BASES = ("above_screws", "cut_plane")
 
 
-def _axis_x(screw: dict, z: float) -> float:
+def axis_x(screw: dict, z: float) -> float:
     """x of a screw's axis at height z (the axes lie in the x-z plane)."""
     (ox, _, oz), (ax, _, az) = screw["origin"], screw["axis"]
     return ox + ax * (z - oz) / az
@@ -40,7 +40,7 @@ def screw_top_exclusions(geometry: dict, zlo: float, zhi: float, margin: float) 
     scaled = geometry["scaled"]
     out = []
     for name, screw in sorted(geometry["screws"].items()):
-        x_lo, x_hi = _axis_x(screw, zlo), _axis_x(screw, zhi)
+        x_lo, x_hi = axis_x(screw, zlo), axis_x(screw, zhi)
         widen = margin + abs(x_hi - x_lo)
         out.append(
             {
