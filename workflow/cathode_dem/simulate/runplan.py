@@ -275,17 +275,25 @@ def filament_support(kind: str, geometry: dict, gravity: float, margin: float) -
     """
     if kind == "hanging":
         return {"kind": "hanging"}
-    fil, scaled = geometry["filament"], geometry["scaled"]
+    scaled = geometry["scaled"]
     return {
         "kind": "belt",
         "gravity": gravity,
-        "cylinder": {
-            "x": fil["origin"][0],
-            "y": fil["origin"][1],
-            "radius": fil["radius"],
-            "zlo": scaled["z_filament_end"] - margin,
-            "zhi": scaled["z_outlet"],
-        },
+        "cylinder": filament_cylinder(
+            geometry, 1.0, scaled["z_filament_end"] - margin, scaled["z_outlet"]
+        ),
+    }
+
+
+def filament_cylinder(geometry: dict, radius_share: float, zlo: float, zhi: float) -> dict:
+    """A z-cylinder on the filament tube's axis, ``radius_share`` of its radius, zlo to zhi."""
+    fil = geometry["filament"]
+    return {
+        "x": fil["origin"][0],
+        "y": fil["origin"][1],
+        "radius": fil["radius"] * radius_share,
+        "zlo": zlo,
+        "zhi": zhi,
     }
 
 
@@ -347,16 +355,14 @@ def _prefill(
             "layout": layout,
             "box": [*box[:4], scaled["z_outlet"], scaled["z_throat_bottom"]],
         }
-    fil = geometry["filament"]
     return {
         "region": cfg["region"],
-        "cylinder": {
-            "x": fil["origin"][0],
-            "y": fil["origin"][1],
-            "radius": fil["radius"] * 0.98,
-            "zlo": scaled["z_filament_end"] + 0.01 * fil["length"],
-            "zhi": scaled["z_die_top"],
-        },
+        "cylinder": filament_cylinder(
+            geometry,
+            0.98,
+            scaled["z_filament_end"] + 0.01 * geometry["filament"]["length"],
+            scaled["z_die_top"],
+        ),
         "volume_fraction": {
             "AM": phi * formulation.am_volume_fraction,
             "BC": phi * formulation.bc_volume_fraction,
