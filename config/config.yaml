@@ -190,21 +190,25 @@ feed:
   # what they convey; metered: a packed free volume arrives in fill_time seconds.
   mode: flood
   flood_factor: 1.0
-  # Insertion blocks reach this many AM diameters above their base (just above the
-  # screws): the flood pile stays a few diameters deep, not the whole throat.
+  # Insertion blocks reach this many AM diameters above their base (inlet_base): the
+  # flood feed's layer stays a few diameters deep, not the whole throat.
   inlet_height_am_diameters: 4.0
   # Where the insertion blocks start (simulate/feed_layer.py). above_screws: above the
   # screws' top cones, so the flood pile fills the throat around the cones up to the
-  # blocks' top (~3.7e4 particles in the default, which wait there). cut_plane: one
-  # insertion margin above the screws' cut plane, beside the cones (cut out of each block),
-  # so the layer is only inlet_height_am_diameters deep; at the default's gravity
-  # (1e-3 g) the pile's weight is ~1e-3 of the cohesive stress and never pressed powder
-  # into the screws.
-  inlet_base: above_screws
+  # blocks' top (~2.8e4 particles measured in case C, which only wait there). cut_plane:
+  # one insertion margin above the screws' cut plane, beside the cones (cut out of each
+  # block), so powder is offered at the channel mouths; the pile's weight stress is 3e-4
+  # of the cohesive stress (gravity and CED scaled alike), so the pile above the mouths
+  # never pressed powder into the screws. Measured on case C (docs/model.md, "The feed
+  # layer, cut"): the same fill level (within 0.011) and die flow, 27 % fewer particles
+  # and 27 % less wall time per segment.
+  inlet_base: cut_plane
   packing_fraction: 0.55
   velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat
-  # One insertion batch fills at most this share of the inlet block.
-  batch_fill_fraction: 0.1
+  # One insertion batch fills at most this share of the inlet block's open part. 0.2:
+  # the cut-plane blocks are ~40 % open (the cones cut out), and at 0.2 their stream
+  # still enters at the configured 0.02 m/s (runplan._feed_velocity).
+  batch_fill_fraction: 0.2
   # Sequential feeding (case B): segments per BC-then-AM cycle.
   sequential_cycle_segments: 10  # one cycle per screw revolution
   # What a fresh start begins with (a reduction of the filling transient, recorded in

@@ -139,10 +139,11 @@ def test_prediction_lines_name_every_quantity(default_config):
             assert word in line, line
     # the default's case E: 50 rpm, ten times the steps of C for the same revolutions
     assert predictions[4]["steps"] == pytest.approx(10 * predictions[2]["steps"], rel=1e-3)
-    # the flood feed's layer in the throat is counted: measured ~36 000 particles in case
-    # C (docs/model.md), beside ~47 000 in the modelled free volume
+    # the flood feed's layer in the throat is counted: with the cut-plane feed, 1.0-1.3e4
+    # particles measured above the cut plane in case C (docs/model.md), beside ~4.4e4 in
+    # the modelled free volume
     parts = predictions[2]["particles_by_part"]
-    assert 3.0e4 < parts["feed_layer"] < 4.5e4
+    assert 0.5e4 < parts["feed_layer"] < 2.0e4
     assert predictions[2]["particles"] == pytest.approx(sum(parts.values()))
     assert "feed layer" in lines[2]
 

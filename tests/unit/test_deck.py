@@ -38,10 +38,10 @@ def test_feed_delivers_the_formulation(default_config, feeding, plan_geometry):
     height = default_config["feed"]["inlet_height_am_diameters"] * am_diameter
     for ptype, inlet in inlets.items():
         block = plan_geometry["inlets"][inlet]["block"]
-        # the inlet's footprint and base, cut to the configured height
-        assert feed[ptype]["block"][:5] == block[:5]
-        assert feed[ptype]["block"][5] == pytest.approx(min(block[5], block[4] + height))
-        assert feed[ptype]["block"][5] < block[5]
+        # the inlet's footprint from the cut plane up (feed.inlet_base), the configured height
+        assert feed[ptype]["block"][:4] == block[:4]
+        assert feed[ptype]["block"][4] < plan_geometry["scaled"]["z_screw_top"]
+        assert feed[ptype]["block"][5] - feed[ptype]["block"][4] == pytest.approx(height)
 
 
 def test_sequential_feeds_bc_first_then_am():
@@ -179,13 +179,14 @@ def test_the_belt_carries_the_weight_of_the_filament_tube_only(default_config, p
 
 
 def test_a_cut_plane_feed_inserts_beside_the_screw_cones(default_config, plan_geometry):
-    """feed.inlet_base cut_plane: each inlet region is its block less both screws' top
+    """feed.inlet_base cut_plane (the default): each inlet region is its block less both screws' top
     cones, the insertion stream slows to the open part of the block, and the feed layer
     the cost prediction counts is thinner than above the screws."""
-    above = _plan(default_config, plan_geometry, "side_by_side")
+    assert default_config["feed"]["inlet_base"] == "cut_plane"
+    plan = _plan(default_config, plan_geometry, "side_by_side")
     config = copy.deepcopy(default_config)
-    config["feed"]["inlet_base"] = "cut_plane"
-    plan = _plan(config, plan_geometry, "side_by_side")
+    config["feed"]["inlet_base"] = "above_screws"
+    above = _plan(config, plan_geometry, "side_by_side")
     text = deck.render_deck(plan)
     for key in ("am", "bc"):
         assert (
