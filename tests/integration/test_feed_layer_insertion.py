@@ -1,6 +1,6 @@
 """The cut-plane feed (``feed.inlet_base: cut_plane``) in real LIGGGHTS: its insertion
 region, a block less both screws' top cones, never puts a particle within the margin of
-a (tilted) cone, and still takes particles."""
+a (tilted) cone, and still takes particles; its lid stops a particle moving up."""
 
 import numpy as np
 import pytest
@@ -21,7 +21,7 @@ def test_inserted_particles_keep_the_margin_from_the_screw_cones(
     x0, x1, _, _, z0, z1 = feed["block"]
     mat = plan["materials"]
     radius = 0.5 * mat["diameter"]["AM"]
-    run_small_deck(
+    output = run_small_deck(
         tmp_path,
         plan,
         plan_geometry["box"],
@@ -36,6 +36,19 @@ def test_inserted_particles_keep_the_margin_from_the_screw_cones(
             "vel constant 0.0 0.0 0.0 region inlet_am ntry_mc 2000",
             "run 50",
             "write_dump all custom inserted.dump id x y z",
+            # a BC particle moving up from just below the lid, with nothing else moving
+            "unfix feed",
+            "group inserted type 1",
+            "delete_atoms group inserted",
+            f"create_atoms 1 single {0.5 * (x0 + x1)} 0.0 {plan['feed_lid_z'] - 2 * radius} "
+            "units box",
+            f"set group all diameter {2 * radius} density {mat['density']['AM']} vz 0.05",
+            *deck.feed_lid_lines(plan),
+            "fix integrate all nve/sphere",
+            "variable z_top equal bound(all,zmax)",
+            "variable n_left equal count(all)",
+            "run 2000",
+            'print "top ${z_top} ${n_left}"',
         ],
     )
     xyz = np.loadtxt(tmp_path / "inserted.dump", skiprows=9, usecols=(1, 2, 3), ndmin=2)
@@ -52,3 +65,8 @@ def test_inserted_particles_keep_the_margin_from_the_screw_cones(
         cone = np.array([feed_layer.cone_radius(scaled, h) for h in z])
         clearance = np.hypot(x - axis_x, y) - cone
         assert clearance.min() >= margin * 0.999
+    # the lid holds the particle moving up at 0.05 m/s (without it, it leaves the box)
+    line = next(ln for ln in output.splitlines() if ln.startswith("top "))
+    top, left = float(line.split()[1]), int(float(line.split()[2]))
+    assert left == 1
+    assert top + radius <= plan["feed_lid_z"] + 0.05 * radius

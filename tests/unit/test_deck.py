@@ -200,4 +200,10 @@ def test_a_cut_plane_feed_inserts_beside_the_screw_cones(default_config, plan_ge
         assert 0.0 < feed["open_fraction"] < 1.0
         assert feed["block"][4] < above["feed"][ptype]["block"][4]
     assert plan["feed_layer_volume"] < above["feed_layer_volume"]
+    # the lid: one insertion margin over the blocks' top; none above the screws
+    margin = plan_geometry["scaled"]["z_throat_top"] - plan_geometry["inlets"]["premix"]["block"][5]
+    top = max(f["block"][5] for f in plan["feed"].values())
+    assert plan["feed_lid_z"] == pytest.approx(top + margin)
+    assert "fix feed_lid all wall/gran" in text and "primitive type 3 zplane" in text
+    assert above["feed_lid_z"] is None and "feed_lid" not in deck.render_deck(above)
     assert "intersect" not in deck.render_deck(above)

@@ -114,6 +114,17 @@ def inlet_region_lines(name: str, feed: dict) -> list[str]:
     return lines
 
 
+def feed_lid_lines(plan: dict) -> list[str]:
+    """The lid over a cut-plane feed's blocks (feed_layer.lid_height): a static plane of
+    wall material; nothing for a feed above the screws."""
+    if plan["feed_lid_z"] is None:
+        return []
+    return [
+        f"fix feed_lid all wall/gran {PAIR_STYLE} primitive type {ATOM_TYPES['wall']} "
+        f"zplane {deck_number(plan['feed_lid_z'])}"
+    ]
+
+
 def filament_support_lines(support: dict) -> list[str]:
     """The belt (``runplan.filament_support``): each particle's weight given back upward
     inside the filament tube; nothing for a hanging filament."""
@@ -172,6 +183,7 @@ def render_deck(plan: dict) -> str:
             f"fix rotate_{name} all move/mesh mesh {name} rotate origin {origin} "
             f"axis {axis} period {deck_number(screw['period'])}"
         )
+    lines += feed_lid_lines(plan)
     lines.append(f"fix outlet_face all mesh/surface/planar file meshes/outlet.stl type {wall_type}")
     lines += [f"group {t.lower()} type {ATOM_TYPES[t]}" for t in PARTICLE_TYPES]
     for ptype, seeds in (("AM", plan["seeds"]["AM"]), ("BC", plan["seeds"]["BC"])):

@@ -5,7 +5,9 @@ above them (``feed.inlet_base: above_screws``), the flood pile fills the throat 
 the cones up to the blocks' top: ~40 % of a filled default case's particles, which only
 wait there. With ``cut_plane`` the blocks start one insertion margin above the cut plane,
 beside the cones (cut out of each block as z-aligned cones one margin wider than the
-screws' cones), so the layer is only ``inlet_height_am_diameters`` deep. At the
+screws' cones), and a lid over the blocks (a static plane one margin above their top)
+keeps the layer ``inlet_height_am_diameters`` deep: without it the paste climbs up the
+turning cones and the pile grows back towards the whole throat (docs/model.md). At the
 default's gravity the pile's weight is a thousandth of the cohesive stress, so the layer
 above the channel mouths never pressed powder into the screws; what feeds them is the
 powder at the mouth.
@@ -80,6 +82,15 @@ def exclusions(block: list[float], feed_cfg: dict, geometry: dict) -> list[dict]
     return screw_top_exclusions(geometry, block[4], block[5], margin)
 
 
+def lid_height(feed_cfg: dict, block_top: float, geometry: dict) -> float | None:
+    """Height of the lid over a cut-plane feed's blocks: one insertion margin above their
+    top (None above the screws, where the blocks themselves cap the pile)."""
+    if feed_cfg["inlet_base"] != "cut_plane":
+        return None
+    margin = geometry["scaled"]["z_throat_top"] - geometry["inlets"]["premix"]["block"][5]
+    return block_top + margin
+
+
 def open_fraction(block: list[float], cones: list[dict], points_per_axis: int = 40) -> float:
     """Share of the block's volume outside the cut-out cones (a midpoint grid)."""
     if not cones:
@@ -108,16 +119,16 @@ def _cone_volume_below(scaled: dict, z: float) -> float:
     return math.pi * h / 3.0 * (r0 * r0 + r0 * r1 + r1 * r1)
 
 
-def layer_volume(mode: str, geometry: dict, block_top: float) -> float:
-    """Volume of the flood feed's layer: the throat from its bottom to the inlet blocks'
-    top, less the screws' top cones below that height (the meshes' volume in the throat,
-    times the share of an ideal cone below a block top that cuts the cones). A metered
-    feed leaves no layer."""
+def layer_volume(mode: str, geometry: dict, top: float) -> float:
+    """Volume of the flood feed's layer: the throat from its bottom to ``top`` (the inlet
+    blocks' top, or the lid over them), less the screws' top cones below that height (the
+    meshes' volume in the throat, times the share of an ideal cone below a ``top`` that
+    cuts the cones). A metered feed leaves no layer."""
     if mode != "flood":
         return 0.0
     scaled, volumes = geometry["scaled"], geometry["volumes"]
-    height = block_top - scaled["z_throat_bottom"]
+    height = top - scaled["z_throat_bottom"]
     cones = volumes["screw_volume_in_throat"]
-    if block_top < scaled["z_screw_top"]:
-        cones *= _cone_volume_below(scaled, block_top) / _cone_volume_below(scaled, math.inf)
+    if top < scaled["z_screw_top"]:
+        cones *= _cone_volume_below(scaled, top) / _cone_volume_below(scaled, math.inf)
     return max(0.0, volumes["throat_area"] * height - cones)

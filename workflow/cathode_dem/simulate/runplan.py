@@ -163,6 +163,8 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
             "velocity": velocity,
         }
 
+    block_top = max(f["block"][5] for f in feed.values())
+    lid_z = feed_layer.lid_height(feed_cfg, block_top, geometry)
     contact = config["contact"]
     plan = {
         "study": study["name"],
@@ -201,8 +203,9 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "feed_packing_fraction": feed_cfg["packing_fraction"],
         "free_volume": geometry["volumes"]["free_volume"],
         "feed_inlet_base": feed_cfg["inlet_base"],
+        "feed_lid_z": lid_z,
         "feed_layer_volume": feed_layer.layer_volume(
-            feed_cfg["mode"], geometry, max(f["block"][5] for f in feed.values())
+            feed_cfg["mode"], geometry, block_top if lid_z is None else lid_z
         ),
         "filament_volume": geometry["volumes"]["filament_volume"],
         # the modelled free volume (barrel and die less the screws) lies between these planes
