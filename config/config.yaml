@@ -9,7 +9,8 @@ study:
   preset: default
   description: >-
     Laptop scale: the study's extruder scaled to a 60 um outlet, only the tip
-    end of the screws modelled, flood-fed and starting packed, stiffness divided by 1e6 with
+    end of the screws modelled, a 120 um filament tube, flood-fed at the cut plane and
+    starting packed, stiffness divided by 1e6 with
     cohesion and gravity alike (the study's statics kept; its reduction fails
     the invariance check against the study's, docs/model.md), at most 4 screw
     revolutions.
@@ -164,8 +165,9 @@ reductions:
   notes: >-
     Stiffness divided by 1e6 (the study: 1e3) with CED and gravity scaled alike
     (static groups of the study kept; inertia x1000); AM and wall at most 25x BC's
-    modulus; screws cut to the 5 % nearest the die; flood-fed; barrel and die start
-    packed as the case feeds them; at most 4 screw revolutions.
+    modulus; screws cut to the 5 % nearest the die; flood-fed at the screws' cut plane
+    under a lid; barrel and die start packed as the case feeds them; a 120 um filament
+    tube (the study: 300 um); at most 4 screw revolutions.
 
 geometry:
   lab_parameters: resources/extruder_lab.yaml
@@ -346,11 +348,11 @@ limits:
   machine: laptop  # which ceilings apply: laptop or cluster
   laptop:
     # ~2 GB of LIGGGHTS memory (~2 kB per particle); at 1.3e6 particle-steps/s each step
-    # takes 0.8 s. The default holds 8.9e4 particles with its feed layer, smoke 1.2e5.
+    # takes 0.8 s. The default predicts 6.2e4 particles with its feed layer, smoke 8.9e4.
     particles: 1.0e+6
     # About four days of one core at the measured 1.3e6 particle-steps/s of a filled
-    # extruder. The default's slowest case (E, 50 rpm, 4 revolutions) predicts 1.5e11;
-    # 8 revolutions 3.0e11.
+    # extruder. The default's slowest case (E, 50 rpm, 4 revolutions) predicts 1.0e11;
+    # 8 revolutions 2.1e11.
     particle_steps: 5.0e+11
     # About a day at the ~200 steps/s LIGGGHTS ran the smoke cases with a few thousand
     # particles (moving meshes cost per step whatever the particle count); default E 1.7e6.
