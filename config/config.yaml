@@ -202,8 +202,9 @@ feed:
   # block), so powder is offered at the channel mouths; the pile's weight stress is 3e-4
   # of the cohesive stress (gravity and CED scaled alike), so the pile above the mouths
   # never pressed powder into the screws. Measured on case C (docs/model.md, "The feed
-  # layer, cut"): the same fill level (within 0.011) and die flow, 27 % fewer particles
-  # and 27 % less wall time per segment.
+  # layer, cut"): the same fill level (within 0.017) and die flow, 25 % fewer particles
+  # and 25 % less wall time per segment; the lid over the blocks (feed_layer.lid_height)
+  # keeps the paste from climbing the turning cones, with the same fill and die flow.
   inlet_base: cut_plane
   packing_fraction: 0.55
   velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat
