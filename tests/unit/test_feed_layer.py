@@ -17,7 +17,7 @@ def _feed(base: str, height: float = 4.0) -> dict:
 
 def test_above_screws_keeps_the_geometry_base(plan_geometry):
     block = plan_geometry["inlets"]["premix"]["block"]
-    out = feed_layer.inlet_block(block, _feed("above_screws"), AM, plan_geometry["scaled"])
+    out = feed_layer.inlet_block(block, _feed("above_screws"), AM, plan_geometry)
     assert out[:5] == block[:5]
     assert out[5] == pytest.approx(block[4] + 4 * AM)
     assert feed_layer.exclusions(out, _feed("above_screws"), plan_geometry) == []
@@ -27,7 +27,7 @@ def test_cut_plane_lowers_the_block_to_one_margin_above_the_cut(plan_geometry):
     scaled = plan_geometry["scaled"]
     block = plan_geometry["inlets"]["am"]["block"]
     margin = scaled["z_throat_top"] - block[5]
-    out = feed_layer.inlet_block(block, _feed("cut_plane", 2.0), AM, scaled)
+    out = feed_layer.inlet_block(block, _feed("cut_plane", 2.0), AM, plan_geometry)
     assert out[:4] == block[:4]
     assert out[4] == pytest.approx(scaled["z_throat_bottom"] + margin)
     assert out[5] == pytest.approx(out[4] + 2 * AM)
@@ -39,7 +39,7 @@ def test_cut_out_cones_hold_each_tilted_screw_cone_with_the_margin(plan_geometry
     top cone lies inside the vertical cone cut out of the block."""
     scaled = plan_geometry["scaled"]
     block = feed_layer.inlet_block(
-        plan_geometry["inlets"]["premix"]["block"], _feed("cut_plane"), AM, scaled
+        plan_geometry["inlets"]["premix"]["block"], _feed("cut_plane"), AM, plan_geometry
     )
     margin = scaled["z_throat_top"] - plan_geometry["inlets"]["premix"]["block"][5]
     cones = feed_layer.exclusions(block, _feed("cut_plane"), plan_geometry)

@@ -8,9 +8,9 @@ beside the cones (cut out of each block as z-aligned cones one margin wider than
 screws' cones), and a lid over the blocks (a static plane one margin above their top)
 keeps the layer ``inlet_height_am_diameters`` deep: without it the paste climbs up the
 turning cones and the pile grows back towards the whole throat (docs/model.md). At the
-default's gravity the pile's weight is a thousandth of the cohesive stress, so the layer
+default's gravity the pile's weight stress is 3e-4 of the cohesive stress, so the layer
 above the channel mouths never pressed powder into the screws; what feeds them is the
-powder at the mouth.
+powder at the mouths.
 """
 
 from __future__ import annotations
@@ -19,7 +19,10 @@ import math
 
 import numpy as np
 
-INLET_BASES = ("above_screws", "cut_plane")
+
+def insertion_margin(geometry: dict) -> float:
+    """The gap the geometry keeps between the insertion blocks and the throat's lid."""
+    return geometry["scaled"]["z_throat_top"] - geometry["inlets"]["premix"]["block"][5]
 
 
 def axis_x(screw: dict, z: float) -> float:
@@ -59,17 +62,15 @@ def screw_top_exclusions(geometry: dict, zlo: float, zhi: float, margin: float) 
 
 
 def inlet_block(
-    block: list[float], feed_cfg: dict, am_diameter: float, scaled: dict
+    block: list[float], feed_cfg: dict, am_diameter: float, geometry: dict
 ) -> list[float]:
     """The insertion block: the inlet's footprint, from its base to
     ``inlet_height_am_diameters`` above it. ``above_screws`` keeps the geometry's base
-    (above the cones); ``cut_plane`` lowers it to one insertion margin above the cut plane
-    (the margin the geometry keeps between the block and the throat's lid)."""
+    (above the cones); ``cut_plane`` lowers it to one insertion margin above the cut plane."""
     height = feed_cfg.get("inlet_height_am_diameters")
     base = block[4]
     if feed_cfg["inlet_base"] == "cut_plane":
-        margin = scaled["z_throat_top"] - block[5]
-        base = scaled["z_throat_bottom"] + margin
+        base = geometry["scaled"]["z_throat_bottom"] + insertion_margin(geometry)
     top = block[5] if height is None else min(block[5], base + height * am_diameter)
     return [*block[:4], base, top]
 
@@ -78,8 +79,7 @@ def exclusions(block: list[float], feed_cfg: dict, geometry: dict) -> list[dict]
     """The cones cut out of an insertion block (none above the screws)."""
     if feed_cfg["inlet_base"] != "cut_plane":
         return []
-    margin = geometry["scaled"]["z_throat_top"] - geometry["inlets"]["premix"]["block"][5]
-    return screw_top_exclusions(geometry, block[4], block[5], margin)
+    return screw_top_exclusions(geometry, block[4], block[5], insertion_margin(geometry))
 
 
 def lid_height(feed_cfg: dict, block_top: float, geometry: dict) -> float | None:
@@ -87,8 +87,7 @@ def lid_height(feed_cfg: dict, block_top: float, geometry: dict) -> float | None
     top (None above the screws, where the blocks themselves cap the pile)."""
     if feed_cfg["inlet_base"] != "cut_plane":
         return None
-    margin = geometry["scaled"]["z_throat_top"] - geometry["inlets"]["premix"]["block"][5]
-    return block_top + margin
+    return block_top + insertion_margin(geometry)
 
 
 def open_fraction(block: list[float], cones: list[dict], points_per_axis: int = 40) -> float:

@@ -140,7 +140,7 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     for ptype in PARTICLE_TYPES:
         inlet = FEEDING_INLETS[strategy][ptype]
         block = feed_layer.inlet_block(
-            inlets[inlet]["block"], feed_cfg, sim.diameter["AM"], geometry["scaled"]
+            inlets[inlet]["block"], feed_cfg, sim.diameter["AM"], geometry
         )
         cut_out = feed_layer.exclusions(block, feed_cfg, geometry)
         open_share = feed_layer.open_fraction(block, cut_out)
