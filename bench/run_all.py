@@ -19,7 +19,7 @@ from pathlib import Path
 
 from common import ROOT, liggghts_version, machine, versions
 
-BENCHMARKS = ("solver", "dem", "pipeline", "stage_times")
+BENCHMARKS = ("solver", "dem", "neighbor", "pipeline", "stage_times")
 OPTIONAL_PEERS = ("taufactor", "torch", "porespy", "openpnm")
 
 
@@ -162,7 +162,7 @@ def main() -> None:
             cmd += ["--quick"] if args.quick else []
             if name == "stage_times":
                 cmd += ["--study", args.study, "--results", str(args.results)]
-            if name == "dem" and shutil.which("liggghts") is None:
+            if name in ("dem", "neighbor") and shutil.which("liggghts") is None:
                 failures[name] = "skipped: LIGGGHTS is not installed (envs/setup.sh installs it)"
                 continue
             print(f"== {name}: {' '.join(cmd)}", flush=True)

@@ -234,9 +234,13 @@ simulation:
   thermo_per_segment: 5
   max_revolutions: 4.0
   mpi_ranks: 1  # measured: 2 ranks are slower than 1 on a 2-vCPU machine
-  # Measured: a skin of one BC diameter halves the cost of these sparse, fast feeds
-  # (neighbour lists rebuilt 3x less often) against 0.25.
-  neighbor_skin_bc_diameters: 1.0
+  # The skin only sets how many pairs a step checks and how often the lists are
+  # rebuilt, not which contacts exist. Measured on case C's dense extruder (4.4e4
+  # particles at 1.2 revolutions, 1672 steps, alone on a core; bench/neighbor.py):
+  # 0.5 takes 30 s where 1.0 takes 43 s (x1.45), 0.35 and 0.25 take 30-31 s (the
+  # rebuilds then cost what the shorter lists save). The earlier 1.0 was chosen on
+  # the sparse, fast feeds of an empty extruder, which the packed start no longer has.
+  neighbor_skin_bc_diameters: 0.5
   lost_fraction_limit: 0.02  # fail a case losing more than this through walls
   snapshot_every_segments: 1
   # How the extrudate below the die exit is held. hanging: it hangs from the die in the

@@ -36,7 +36,7 @@ rule simulate:
     threads: config["simulation"]["mpi_ranks"]
     resources:
         tasks=config["simulation"]["mpi_ranks"],
-        mpi="mpirun",
+        mpi="mpirun --bind-to none",
         runtime=lambda wc, input, attempt: simulate_request(input, attempt)["runtime"],
         mem_mb=lambda wc, input, attempt: simulate_request(input, attempt)["mem_mb"],
     params:

@@ -24,4 +24,7 @@ set-resources:
     # Local MPI launcher for `{resources.mpi} -n {resources.tasks} liggghts ...`.
     # --allow-run-as-root: containers and CI run as root; harmless otherwise.
     # --oversubscribe: machines that report fewer slots than `tasks`.
-    mpi: "'mpirun --allow-run-as-root --oversubscribe'"
+    # --bind-to none: Open MPI binds the rank of every `mpirun -n 1` to core 0, so
+    # two cases run side by side would share one core while the other idles
+    # (measured: both ranks' affinity list was "0"); unbound, the kernel spreads them.
+    mpi: "'mpirun --allow-run-as-root --oversubscribe --bind-to none'"

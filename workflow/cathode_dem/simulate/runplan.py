@@ -429,10 +429,11 @@ def feed_solid_rate(feed_cfg: dict, free_volume: float, capacity: float) -> floa
     return feed_cfg["packing_fraction"] * free_volume / feed_cfg["fill_time"]
 
 
-#: Single-core throughput of this contact model in a filled default extruder (~85 000
-#: particles, mesh walls): 1.2-1.4e6 particle-steps per second measured on this kind of
-#: machine with a second case on the other core (docs/model.md).
-PARTICLE_STEPS_PER_SECOND = 1.3e6
+#: Single-core throughput of this contact model in a filled default extruder: 2.3e6
+#: particle-steps per second, the median of five runs of 1672 steps of case C at 1.2
+#: revolutions (4.4e4 particles, mesh walls, skin 0.5 BC diameters), alone on a core or
+#: beside a second run on the other core (AMD EPYC, 2 vCPUs; bench/neighbor.py).
+PARTICLE_STEPS_PER_SECOND = 2.3e6
 
 
 def estimate_cost(plan: dict, particle_steps_per_second: float = PARTICLE_STEPS_PER_SECOND) -> dict:

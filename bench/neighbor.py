@@ -1,0 +1,164 @@
+"""Benchmark 5: LIGGGHTS throughput of the default's dense extruder against the neighbour skin.
+
+The neighbour skin only decides how many pairs each step checks and how often the
+lists are rebuilt (``neigh_modify check yes`` rebuilds before any particle can
+reach an unlisted partner), not which contacts exist: every variant computes the
+same forces up to summation order. Each variant runs the same steps from the same
+state: a run's restart (``--restart``, with that run's deck beside it, e.g. a
+filled case C of the default) or, without it, case C's packed start from step 0.
+Variants: skins in BC diameters (``--skins``; the baseline is the config's
+``simulation.neighbor_skin_bc_diameters``), and atom sorting off and every 100
+steps at the first non-baseline skin (LIGGGHTS sorts every 1000 steps by
+default). Runs are interleaved and repeated (medians of LIGGGHTS's loop time).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import yaml
+from cathode_dem.simulate import initial_state
+from cathode_dem.simulate.deck import INITIAL_STATE_FILE, render_deck
+from common import ROOT, liggghts_version, median, row, write_result
+from dem import _launcher, make_plans
+
+NEIGHBOR_LINE = re.compile(r"^neighbor \S+ bin$", re.MULTILINE)
+
+
+def variant_deck(deck: str, skin: float, sort: int | None) -> str:
+    """``deck`` with skin ``skin`` (m) and, if ``sort`` is given, atoms sorted that often
+    (0: never); without its final restart and dump, which a benchmark does not need."""
+    line = f"neighbor {skin:.6g} bin" + ("" if sort is None else f"\natom_modify sort {sort} 0.0")
+    deck, n = NEIGHBOR_LINE.subn(line, deck)
+    if n != 1:
+        raise ValueError("the deck has no single 'neighbor <skin> bin' line")
+    kept = [ln for ln in deck.splitlines() if not ln.startswith(("write_restart", "write_dump"))]
+    return "\n".join(kept) + "\n"
+
+
+def loop_time(log_text: str) -> tuple[float, int]:
+    """LIGGGHTS's loop time (s) and the atoms at its end, from a log."""
+    m = re.search(r"Loop time of (\S+) on \d+ procs for \d+ steps with (\d+) atoms", log_text)
+    if m is None:
+        raise RuntimeError("no 'Loop time' line in the LIGGGHTS log")
+    return float(m.group(1)), int(m.group(2))
+
+
+def run_variant(workdir: Path, deck: str, variables: dict) -> dict:
+    """One LIGGGHTS process on ``deck`` in ``workdir`` (meshes and state already there)."""
+    (workdir / "in.bench").write_text(deck)
+    cmd = [*_launcher(1), "liggghts", "-in", "in.bench", "-log", "log.bench", "-echo", "none"]
+    for key, value in variables.items():
+        cmd += ["-var", key, str(value)]
+    res = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise RuntimeError(f"LIGGGHTS failed ({workdir}):\n{res.stdout[-2000:]}")
+    seconds, atoms = loop_time((workdir / "log.bench").read_text())
+    return {"loop": seconds, "atoms": atoms}
+
+
+def prepare(restart: Path | None, steps_periods: int, quick: bool, tmp: Path) -> tuple:
+    """Work folder, the deck to vary, the LIGGGHTS variables, a description of the state
+    and the thermo period (steps)."""
+    work = tmp / "work"
+    (work / "meshes").mkdir(parents=True)
+    if restart is not None:
+        rundir = restart.parent.parent
+        deck = (rundir / "in.liggghts").read_text()
+        for stl in (rundir / "meshes").glob("*.stl"):
+            shutil.copyfile(stl, work / "meshes" / stl.name)
+        shutil.copyfile(restart, work / "state.restart")
+        period = int(re.search(r"^thermo (\d+)$", deck, re.MULTILINE).group(1))
+        first = _restart_step(rundir, restart)
+        variables = dict(resume=1, restart_in="state.restart", upto=first + steps_periods * period)
+        state = f"restart {restart.name} of {rundir.parent.name} ({rundir.parent}), step {first}"
+    else:
+        plan, _, geometry_dir = make_plans(1, quick, tmp)
+        for name in [*plan["wall_meshes"], "outlet"]:
+            shutil.copyfile(geometry_dir / f"{name}.stl", work / "meshes" / f"{name}.stl")
+        initial_state.write_for_plan(plan, work / "meshes", work / INITIAL_STATE_FILE)
+        deck = render_deck(plan)
+        period = plan["segment_steps"] // plan["thermo_per_segment"]
+        variables = dict(resume=0, restart_in="none", upto=steps_periods * period)
+        state = "case C's packed start (step 0)" + (", smoke preset's segments" if quick else "")
+    variables.update(restart_out="none", snapshot_out="none", feed_am=1, feed_bc=1)
+    return work, deck, variables, state, period
+
+
+def _restart_step(rundir: Path, restart: Path) -> int:
+    """The step a segment's restart was written at (its record in progress.json)."""
+    for seg in json.loads((rundir / "progress.json").read_text())["segments"]:
+        if Path(seg["restart"]).name == restart.name:
+            return int(seg["step_end"])
+    raise ValueError(f"{restart.name} is not in {rundir / 'progress.json'}")
+
+
+def run(args: argparse.Namespace) -> None:
+    config = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    baseline = float(config["simulation"]["neighbor_skin_bc_diameters"])
+    bc_diameter = float(config["materials"]["BC"]["diameter"])
+    skins = [baseline] + [s for s in args.skins if s != baseline]
+    variants = {f"skin {s:g}": (s, None) for s in skins}
+    if len(skins) > 1:
+        variants[f"skin {skins[1]:g}, sort off"] = (skins[1], 0)
+        variants[f"skin {skins[1]:g}, sort every 100"] = (skins[1], 100)
+    times: dict[str, list[float]] = {name: [] for name in variants}
+    with tempfile.TemporaryDirectory(prefix="bench_neighbor_") as tmpdir:
+        work, deck, variables, state, period = prepare(
+            args.restart, args.periods, args.quick, Path(tmpdir)
+        )
+        for k in range(args.repeats):
+            for name, (skin, sort) in variants.items():
+                res = run_variant(work, variant_deck(deck, skin * bc_diameter, sort), variables)
+                times[name].append(res["loop"])
+                print(
+                    f"repeat {k + 1}: {name}: {res['loop']:.1f} s, {res['atoms']} atoms", flush=True
+                )
+    med = {name: median(v) for name, v in times.items()}
+    base = f"skin {baseline:g}"
+    rows = [
+        row(
+            state,
+            f"LIGGGHTS loop time, {name} BC diameters",
+            med[name],
+            "s",
+            f"{base} (config)",
+            med[base],
+            ratio=med[base] / med[name],
+            note=f"speed-up over the baseline; runs {', '.join(f'{t:.1f}' for t in times[name])} s",
+        )
+        for name in variants
+    ]
+    setup = {
+        "state": state,
+        "steps": args.periods * period,
+        "repeats": args.repeats,
+        "bc_diameter_m": bc_diameter,
+        "liggghts": liggghts_version(),
+        "ratio": "baseline loop time / variant loop time (the speed-up)",
+    }
+    write_result(args.out, "neighbor", "Neighbour skin and atom sorting", setup, rows)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--restart", type=Path, help="a run's segment restart (work/restart/...)")
+    ap.add_argument("--skins", type=float, nargs="+", default=[0.5, 0.35, 0.25])
+    ap.add_argument("--periods", type=int, default=2, help="thermo periods per run")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--quick", action="store_true", help="smoke preset's packed start, once")
+    ap.add_argument("--out", type=Path, default=ROOT / "bench/out/neighbor.json")
+    args = ap.parse_args()
+    if args.quick:
+        args.repeats, args.skins, args.restart = 1, [0.5], None
+    run(args)
+
+
+if __name__ == "__main__":
+    main()
