@@ -8,8 +8,8 @@ state: a run's restart (``--restart``, with that run's deck beside it, e.g. a
 filled case C of the default) or, without it, case C's packed start from step 0.
 Variants: skins in BC diameters (``--skins``; the baseline is the config's
 ``simulation.neighbor_skin_bc_diameters``), and atom sorting off and every 100
-steps at the first non-baseline skin (LIGGGHTS sorts every 1000 steps by
-default). Runs are interleaved and repeated (medians of LIGGGHTS's loop time).
+steps at the baseline skin (LIGGGHTS sorts every 1000 steps by default). Runs are
+interleaved and repeated (medians of LIGGGHTS's loop time).
 """
 
 from __future__ import annotations
@@ -68,26 +68,33 @@ def prepare(restart: Path | None, steps_periods: int, quick: bool, tmp: Path) ->
     and the thermo period (steps)."""
     work = tmp / "work"
     (work / "meshes").mkdir(parents=True)
+    first = 0
     if restart is not None:
         rundir = restart.parent.parent
         deck = (rundir / "in.liggghts").read_text()
         for stl in (rundir / "meshes").glob("*.stl"):
             shutil.copyfile(stl, work / "meshes" / stl.name)
         shutil.copyfile(restart, work / "state.restart")
-        period = int(re.search(r"^thermo (\d+)$", deck, re.MULTILINE).group(1))
         first = _restart_step(rundir, restart)
-        variables = dict(resume=1, restart_in="state.restart", upto=first + steps_periods * period)
+        variables = dict(resume=1, restart_in="state.restart")
         state = f"restart {restart.name} of {rundir.parent.name} ({rundir.parent}), step {first}"
     else:
-        plan, _, geometry_dir = make_plans(1, quick, tmp)
+        plan, _, geometry_dir = make_plans(2, quick, tmp)
         for name in [*plan["wall_meshes"], "outlet"]:
             shutil.copyfile(geometry_dir / f"{name}.stl", work / "meshes" / f"{name}.stl")
         initial_state.write_for_plan(plan, work / "meshes", work / INITIAL_STATE_FILE)
         deck = render_deck(plan)
-        period = plan["segment_steps"] // plan["thermo_per_segment"]
-        variables = dict(resume=0, restart_in="none", upto=steps_periods * period)
+        variables = dict(resume=0, restart_in="none")
         state = "case C's packed start (step 0)" + (", smoke preset's segments" if quick else "")
-    variables.update(restart_out="none", snapshot_out="none", feed_am=1, feed_bc=1)
+    # thermo rows and the time-step check share a period: run whole periods
+    period = int(re.search(r"^thermo (\d+)$", deck, re.MULTILINE).group(1))
+    variables.update(
+        upto=first + steps_periods * period,
+        restart_out="none",
+        snapshot_out="none",
+        feed_am=1,
+        feed_bc=1,
+    )
     return work, deck, variables, state, period
 
 
@@ -104,10 +111,9 @@ def run(args: argparse.Namespace) -> None:
     baseline = float(config["simulation"]["neighbor_skin_bc_diameters"])
     bc_diameter = float(config["materials"]["BC"]["diameter"])
     skins = [baseline] + [s for s in args.skins if s != baseline]
-    variants = {f"skin {s:g}": (s, None) for s in skins}
-    if len(skins) > 1:
-        variants[f"skin {skins[1]:g}, sort off"] = (skins[1], 0)
-        variants[f"skin {skins[1]:g}, sort every 100"] = (skins[1], 100)
+    variants = {f"skin {s:g} BC diameters": (s, None) for s in skins}
+    variants[f"skin {baseline:g} BC diameters, atoms never sorted"] = (baseline, 0)
+    variants[f"skin {baseline:g} BC diameters, atoms sorted every 100 steps"] = (baseline, 100)
     times: dict[str, list[float]] = {name: [] for name in variants}
     with tempfile.TemporaryDirectory(prefix="bench_neighbor_") as tmpdir:
         work, deck, variables, state, period = prepare(
@@ -121,11 +127,11 @@ def run(args: argparse.Namespace) -> None:
                     f"repeat {k + 1}: {name}: {res['loop']:.1f} s, {res['atoms']} atoms", flush=True
                 )
     med = {name: median(v) for name, v in times.items()}
-    base = f"skin {baseline:g}"
+    base = f"skin {baseline:g} BC diameters"
     rows = [
         row(
             state,
-            f"LIGGGHTS loop time, {name} BC diameters",
+            f"LIGGGHTS loop time, {name}",
             med[name],
             "s",
             f"{base} (config)",
@@ -156,7 +162,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=ROOT / "bench/out/neighbor.json")
     args = ap.parse_args()
     if args.quick:
-        args.repeats, args.skins, args.restart = 1, [0.5], None
+        args.repeats, args.skins, args.restart = 1, [1.0], None
     run(args)
 
 

@@ -44,6 +44,7 @@ def test_quick_run_writes_tables(tmp_path: Path) -> None:
         assert f"## {title}" in text, title
     if shutil.which("liggghts"):
         assert "## DEM stage overhead" in text
+        assert "## Neighbour skin and atom sorting" in text
     failed = text[text.find("## Benchmarks that failed") :] if "that failed" in text else ""
     for name in ("solver", "pipeline", "stage_times"):
         assert f"### {name}\n" not in failed, failed
