@@ -4,8 +4,9 @@ The neighbour skin only decides how many pairs each step checks and how often th
 lists are rebuilt (``neigh_modify check yes`` rebuilds before any particle can
 reach an unlisted partner), not which contacts exist: every variant computes the
 same forces up to summation order. Each variant runs the same steps from the same
-state: a run's restart (``--restart``, with that run's deck beside it, e.g. a
-filled case C of the default) or, without it, case C's packed start from step 0.
+state: a run's restart (``--restart``, with that run's deck beside it; by default the
+newest restart of case C of the default study under ``--results``, a filled extruder)
+or, without one, case C's packed start from step 0.
 Variants: skins in BC diameters (``--skins``; the baseline is the config's
 ``simulation.neighbor_skin_bc_diameters``), and atom sorting off and every 100
 steps at the baseline skin (LIGGGHTS sorts every 1000 steps by default). Runs are
@@ -152,6 +153,17 @@ def run(args: argparse.Namespace) -> None:
     write_result(args.out, "neighbor", "Neighbour skin and atom sorting", setup, rows)
 
 
+def newest_restart(workdir: Path) -> Path | None:
+    """The newest segment restart a run recorded in ``workdir``, if there is one."""
+    progress = workdir / "progress.json"
+    if not progress.exists():
+        return None
+    segments = json.loads(progress.read_text())["segments"]
+    paths = [workdir / seg["restart"] for seg in segments]
+    existing = [p for p in paths if p.exists()]
+    return existing[-1] if existing else None
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--restart", type=Path, help="a run's segment restart (work/restart/...)")
@@ -160,9 +172,12 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="smoke preset's packed start, once")
     ap.add_argument("--out", type=Path, default=ROOT / "bench/out/neighbor.json")
+    ap.add_argument("--results", type=Path, default=ROOT / "results")
     args = ap.parse_args()
     if args.quick:
         args.repeats, args.skins, args.restart = 1, [1.0], None
+    elif args.restart is None:
+        args.restart = newest_restart(args.results / "default/sim/C/work")
     run(args)
 
 

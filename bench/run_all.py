@@ -162,6 +162,8 @@ def main() -> None:
             cmd += ["--quick"] if args.quick else []
             if name == "stage_times":
                 cmd += ["--study", args.study, "--results", str(args.results)]
+            if name == "neighbor":
+                cmd += ["--results", str(args.results)]
             if name in ("dem", "neighbor") and shutil.which("liggghts") is None:
                 failures[name] = "skipped: LIGGGHTS is not installed (envs/setup.sh installs it)"
                 continue
