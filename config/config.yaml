@@ -254,7 +254,14 @@ steady_state:
   # modelled free volume filled to at least `min_fill_fraction` (solid fraction),
   # and between the two halves the mean fill differs by at most `fill_tolerance`
   # (absolute), the outlet mass flow by at most `flow_tolerance` (relative) and
-  # the outlet AM volume fraction by at most `am_fraction_tolerance` (absolute).
+  # the outlet AM volume fraction by at most `am_fraction_tolerance` (absolute), and
+  # the mass fed over the window differs from the mass out by at most
+  # `mass_balance_tolerance` of the mass out: a stationary extruder takes in what it
+  # extrudes. Without it, case C of 2026-12-19 stopped at 3.1 revolutions while its
+  # feed had stopped (4 particles fed, 1580 out in the window): the extruder was
+  # draining, slowly enough to keep its fill (-0.011) and outlet flow (+8.5 %) within
+  # the other tolerances. Twice the flow tolerance: the fed mass arrives in batches
+  # and the content fluctuates, so the balance of a window is noisier than its flow.
   # 0.4: a cohesive paste that fills the channels (its static bed settles at ~0.5).
   min_fill_fraction: 0.4
   fill_tolerance: 0.02
@@ -262,6 +269,7 @@ steady_state:
   flow_tolerance: 0.1
   am_fraction_tolerance: 0.05
   min_particles_out: 200
+  mass_balance_tolerance: 0.2
 
 section:
   end_margin_diameters: 1.0  # AM diameters cut at each end of the filament section

@@ -55,6 +55,7 @@ steady_state:
   flow_tolerance: 0.05
   am_fraction_tolerance: 0.02
   min_particles_out: 2000
+  mass_balance_tolerance: 0.1  # twice flow_tolerance, as in config.yaml
 
 # The study's scale exceeds a laptop's ceilings by far (case E predicts 4.6e14
 # particle-steps): it is meant for a cluster, so the cluster's ceilings apply.

@@ -57,6 +57,7 @@ steady_state:
   flow_tolerance: 0.2
   am_fraction_tolerance: 0.1
   min_particles_out: 20
+  mass_balance_tolerance: 0.4  # twice flow_tolerance, as in config.yaml
 
 properties:
   voxels_per_bc_diameter: 4

@@ -293,7 +293,7 @@ properties:
     type: object
     additionalProperties: false
     required: [window_segments, flow_tolerance, am_fraction_tolerance, min_particles_out,
-               min_fill_fraction, fill_tolerance]
+               min_fill_fraction, fill_tolerance, mass_balance_tolerance]
     properties:
       min_fill_fraction: {type: number, minimum: 0, maximum: 0.74}
       fill_tolerance: {$ref: "#/$defs/positive"}
@@ -301,6 +301,7 @@ properties:
       flow_tolerance: {$ref: "#/$defs/positive"}
       am_fraction_tolerance: {$ref: "#/$defs/positive"}
       min_particles_out: {type: integer, minimum: 0}
+      mass_balance_tolerance: {$ref: "#/$defs/positive"}
   section:
     type: object
     additionalProperties: false

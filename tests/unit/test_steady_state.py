@@ -8,7 +8,9 @@ from cathode_dem.simulate import steady_state
 DENS = {"AM": 3510.0, "BC": 1006.0}
 
 
-def _segments(flows, am_fraction=0.35, seg_time=1e-3, rng=None, noise=0.0, fill=0.5):
+def _segments(flows, am_fraction=0.35, seg_time=1e-3, rng=None, noise=0.0, fill=0.5, fed_share=1.0):
+    """Segment records with these outlet flows; ``fed_share`` of each segment's outflow
+    is fed in the same segment (1: a stationary mass balance)."""
     segs = []
     for k, flow in enumerate(flows):
         f = flow * (1 + (rng.normal(0, noise) if rng is not None else 0.0))
@@ -17,6 +19,7 @@ def _segments(flows, am_fraction=0.35, seg_time=1e-3, rng=None, noise=0.0, fill=
         segs.append(
             {
                 "index": k,
+                "mass_in": {"AM": fed_share * m_am, "BC": fed_share * m_bc},
                 "mass_out": {"AM": m_am, "BC": m_bc},
                 "count_out": {"AM": 50, "BC": 200},
                 "fill_fraction": fill[k] if isinstance(fill, list) else fill,
@@ -33,6 +36,7 @@ def _check(segs, window=8, flow_tol=0.05, am_tol=0.02):
         "min_particles_out": 100,
         "min_fill_fraction": 0.4,
         "fill_tolerance": 0.02,
+        "mass_balance_tolerance": 0.2,
     }
     plan = {"steady_state": cfg, "materials": {"density": DENS}, "segment_time": 1e-3}
     return steady_state.filled_and_stationary(segs, plan)
@@ -45,6 +49,18 @@ def test_stationary_noisy_flow_stops():
     assert stationary
     assert metrics["outlet_mass_flow"] == pytest.approx(1e-9, rel=0.05)
     assert metrics["outlet_am_volume_fraction_halves"][0] == pytest.approx(0.35)
+
+
+def test_draining_extruder_keeps_going():
+    # fill and outlet flow steady, but almost nothing is fed: the content drains
+    # (case C of 2026-12-19: 4 particles fed, 1580 out in the window)
+    stationary, metrics = _check(_segments([1e-9] * 20, fed_share=0.003))
+    assert not stationary
+    assert metrics["outlet_flow_relative_change"] < 0.05 and metrics["fill_fraction_change"] == 0
+    assert metrics["mass_balance_relative"] == pytest.approx(0.997)
+    # fed within the tolerance of what leaves: stationary
+    assert _check(_segments([1e-9] * 20, fed_share=0.85))[0]
+    assert not _check(_segments([1e-9] * 20, fed_share=1.25))[0]
 
 
 def test_drifting_flow_keeps_going():

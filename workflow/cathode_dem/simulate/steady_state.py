@@ -1,4 +1,5 @@
-"""When a case may stop: the extruder filled, and its fill level and outlet stationary.
+"""When a case may stop: the extruder filled, its fill level and outlet stationary, and
+what is fed what leaves.
 
 The criterion (``steady_state`` in config, copied into the plan) is judged over
 the segment records the run control keeps in ``progress.json``.
@@ -23,7 +24,11 @@ def filled_and_stationary(segments: list[dict], plan: dict) -> tuple[bool, dict]
     by at most ``fill_tolerance`` (absolute), the outlet mass flow by at most
     ``flow_tolerance`` (relative to the mean) and the outlet AM volume fraction by
     at most ``am_fraction_tolerance`` (absolute); at least ``min_particles_out``
-    leave in the window. Returns (stationary, metrics of the window).
+    leave in the window; and the mass fed in the window differs from the mass out
+    by at most ``mass_balance_tolerance`` of the mass out (a stationary extruder
+    takes in what it extrudes; one that drains its content can keep its fill level
+    and outlet flow nearly constant for many segments). Returns (stationary, metrics
+    of the window).
     """
     cfg = plan["steady_state"]
     densities = plan["materials"]["density"]
@@ -48,6 +53,9 @@ def filled_and_stationary(segments: list[dict], plan: dict) -> tuple[bool, dict]
     # None: nothing left the outlet in a half, so neither can be judged stationary
     flow_change = abs(f2 - f1) / mean_flow if mean_flow > 0 else None
     am_change = abs(a2 - a1) if a1 is not None and a2 is not None else None
+    mass_in = sum(s["mass_in"][t] for s in recent for t in PARTICLE_TYPES)
+    mass_out = sum(s["mass_out"][t] for s in recent for t in PARTICLE_TYPES)
+    balance = abs(mass_in - mass_out) / mass_out if mass_out > 0 else None
     min_fill = min(s["fill_fraction"] for s in recent)
     is_filled = filled(min_fill, cfg)
     metrics.update(
@@ -57,6 +65,9 @@ def filled_and_stationary(segments: list[dict], plan: dict) -> tuple[bool, dict]
         outlet_am_volume_fraction_halves=[a1, a2],
         outlet_am_fraction_change=am_change,
         particles_out_in_window=n1 + n2,
+        mass_fed_in_window=mass_in,
+        mass_out_in_window=mass_out,
+        mass_balance_relative=balance,
         fill_fraction_halves=[c1, c2],
         fill_fraction_change=abs(c2 - c1),
         fill_fraction_min_in_window=min_fill,
@@ -65,6 +76,7 @@ def filled_and_stationary(segments: list[dict], plan: dict) -> tuple[bool, dict]
         fill_tolerance=cfg["fill_tolerance"],
         flow_tolerance=cfg["flow_tolerance"],
         am_fraction_tolerance=cfg["am_fraction_tolerance"],
+        mass_balance_tolerance=cfg["mass_balance_tolerance"],
     )
     stationary = (
         is_filled
@@ -74,6 +86,8 @@ def filled_and_stationary(segments: list[dict], plan: dict) -> tuple[bool, dict]
         and am_change is not None
         and am_change <= cfg["am_fraction_tolerance"]
         and n1 + n2 >= cfg["min_particles_out"]
+        and balance is not None
+        and balance <= cfg["mass_balance_tolerance"]
     )
     return stationary, metrics
 
