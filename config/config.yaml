@@ -205,6 +205,9 @@ feed:
   # layer, cut"): the same fill level (within 0.017) and die flow, 25 % fewer particles
   # and 25 % less wall time per segment; the lid over the blocks (feed_layer.lid_height)
   # keeps the paste from climbing the turning cones, with the same fill and die flow.
+  # Not yet a working feed (measured end to end, 2026-12-19; docs/model.md, "The feed
+  # layer stops feeding"): once the layer under the lid is full, the cohesive BC stays
+  # there, and cases A-C took almost nothing in after 1-2.5 revolutions.
   inlet_base: cut_plane
   packing_fraction: 0.55
   velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat
