@@ -206,8 +206,9 @@ feed:
   # and 25 % less wall time per segment; the lid over the blocks (feed_layer.lid_height)
   # keeps the paste from climbing the turning cones, with the same fill and die flow.
   # Not yet a working feed (measured end to end, 2026-12-19; docs/model.md, "The feed
-  # layer stops feeding"): once the layer under the lid is full, the cohesive BC stays
-  # there, and cases A-C took almost nothing in after 1-2.5 revolutions.
+  # layer does not keep the screws fed"): once the layer under the lid is full, the
+  # cohesive BC mostly stays there; cases A-C took almost nothing in after 1-2.5
+  # revolutions, and D took in AM it did not extrude.
   inlet_base: cut_plane
   packing_fraction: 0.55
   velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat
