@@ -167,7 +167,7 @@ def newest_restart(workdir: Path) -> Path | None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--restart", type=Path, help="a run's segment restart (work/restart/...)")
-    ap.add_argument("--skins", type=float, nargs="+", default=[0.5, 0.35, 0.25])
+    ap.add_argument("--skins", type=float, nargs="+", default=[1.0, 0.35, 0.25])
     ap.add_argument("--periods", type=int, default=2, help="thermo periods per run")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="smoke preset's packed start, once")
