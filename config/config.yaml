@@ -242,7 +242,8 @@ simulation:
   # rebuilt, not which contacts exist. Measured on case C's dense extruder (4.4e4
   # particles at 1.2 revolutions, 1672 steps, alone on a core; bench/neighbor.py):
   # 0.5 takes 30 s where 1.0 takes 43 s (x1.45), 0.35 and 0.25 take 30-31 s (the
-  # rebuilds then cost what the shorter lists save). The earlier 1.0 was chosen on
+  # rebuilds then cost what the shorter lists save; BENCHMARKS.md, with more noise:
+  # 1.0 x1.40 slower, 0.35 and 0.25 within noise). The earlier 1.0 was chosen on
   # the sparse, fast feeds of an empty extruder, which the packed start no longer has.
   neighbor_skin_bc_diameters: 0.5
   lost_fraction_limit: 0.02  # fail a case losing more than this through walls
