@@ -16,7 +16,6 @@ interleaved and repeated (medians of LIGGGHTS's loop time).
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import shutil
 import subprocess
@@ -24,6 +23,7 @@ import tempfile
 from pathlib import Path
 
 import yaml
+from cathode_dem.io import read_json
 from cathode_dem.simulate import initial_state
 from cathode_dem.simulate.deck import INITIAL_STATE_FILE, render_deck
 from common import ROOT, liggghts_version, median, row, write_result
@@ -99,9 +99,15 @@ def prepare(restart: Path | None, steps_periods: int, quick: bool, tmp: Path) ->
     return work, deck, variables, state, period
 
 
+def _segments(rundir: Path) -> list[dict]:
+    """The segment records of a run's work folder (its progress.json; none if absent)."""
+    progress = rundir / "progress.json"
+    return read_json(progress)["segments"] if progress.exists() else []
+
+
 def _restart_step(rundir: Path, restart: Path) -> int:
     """The step a segment's restart was written at (its record in progress.json)."""
-    for seg in json.loads((rundir / "progress.json").read_text())["segments"]:
+    for seg in _segments(rundir):
         if Path(seg["restart"]).name == restart.name:
             return int(seg["step_end"])
     raise ValueError(f"{restart.name} is not in {rundir / 'progress.json'}")
@@ -155,11 +161,7 @@ def run(args: argparse.Namespace) -> None:
 
 def newest_restart(workdir: Path) -> Path | None:
     """The newest segment restart a run recorded in ``workdir``, if there is one."""
-    progress = workdir / "progress.json"
-    if not progress.exists():
-        return None
-    segments = json.loads(progress.read_text())["segments"]
-    paths = [workdir / seg["restart"] for seg in segments]
+    paths = [workdir / seg["restart"] for seg in _segments(workdir)]
     existing = [p for p in paths if p.exists()]
     return existing[-1] if existing else None
 
