@@ -136,7 +136,8 @@ def test_bc_is_fed_as_powder_that_melts_below_the_cut_plane(default_config, plan
     assert "atom_type 4 " in template
     assert f"variable melted_type atom 4-2*(z<{plan['binder_melt_z']!r})" in text
     assert (
-        f'run ${{upto}} upto every {plan["thermo_every"]} "set type 4 type v_melted_type"' in text
+        f'run ${{upto}} upto every {plan["thermo_every"]} "set type 4 type v_melted_type"'
+        in text
     )
     assert "group bc type 2 4" in text
     default_config["feed"]["binder_melts_at"] = "inlet"

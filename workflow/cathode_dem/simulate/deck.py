@@ -62,7 +62,10 @@ def pair_property_line(
 ) -> str:
     """A ``property/global ... peratomtypepair`` line over ``types`` (row-major)."""
     flat = [deck_number(values[(a, b)]) for a in types for b in types]
-    return f"fix m_{name} all property/global {name} peratomtypepair {len(types)} " + " ".join(flat)
+    return (
+        f"fix m_{name} all property/global {name} peratomtypepair {len(types)} "
+        + " ".join(flat)
+    )
 
 
 def type_property_line(name: str, values: dict[str, float], types: tuple[str, ...]) -> str:
@@ -169,9 +172,9 @@ def run_lines(plan: dict) -> list[str]:
     (an atom-style variable gives each powder particle its new type)."""
     if plan["binder_melt_z"] is None:
         return ["run ${upto} upto"]
-    powder, bc, melt_z = ATOM_TYPES[BC_POWDER], ATOM_TYPES["BC"], plan["binder_melt_z"]
+    powder, bc = ATOM_TYPES[BC_POWDER], ATOM_TYPES["BC"]
     return [
-        f"variable melted_type atom {powder}-{powder - bc}*(z<{deck_number(melt_z)})",
+        f"variable melted_type atom {powder}-{powder - bc}*(z<{deck_number(plan['binder_melt_z'])})",
         f'run ${{upto}} upto every {plan["thermo_every"]} "set type {powder} type v_melted_type"',
     ]
 
@@ -197,10 +200,7 @@ def render_deck(plan: dict) -> str:
         *(
             [f'  "read_data {INITIAL_STATE_FILE}" &']
             if packed
-            else [
-                f'  "region domain block {box} units box" &',
-                f'  "create_box {len(deck_types(plan))} domain" &',
-            ]
+            else [f'  "region domain block {box} units box" &', f'  "create_box {len(deck_types(plan))} domain" &']
         ),
         "else &",
         '  "read_restart ${restart_in}" &',
@@ -228,10 +228,7 @@ def render_deck(plan: dict) -> str:
     lines += feed_lid_lines(plan)
     lines.append(f"fix outlet_face all mesh/surface/planar file meshes/outlet.stl type {wall_type}")
     # BC's group holds its powder too: a particle is counted as BC before and after it melts
-    lines += [
-        f"group am type {ATOM_TYPES['AM']}",
-        f"group bc type {ATOM_TYPES['BC']} {ATOM_TYPES[BC_POWDER]}",
-    ]
+    lines += [f"group am type {ATOM_TYPES['AM']}", f"group bc type {ATOM_TYPES['BC']} {ATOM_TYPES[BC_POWDER]}"]
     for ptype, seeds in (("AM", plan["seeds"]["AM"]), ("BC", plan["seeds"]["BC"])):
         key = ptype.lower()
         lines += [
