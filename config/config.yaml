@@ -210,16 +210,6 @@ feed:
   # cohesive BC mostly stays there; cases A-C took almost nothing in after 1-2.5
   # revolutions, and D took in AM it did not extrude.
   inlet_base: cut_plane
-  # Where BC's binder melts and takes on its cohesion (simulate/deck.py run_lines).
-  # cut_plane: BC is fed as a cold powder (BC's particles and contacts without
-  # cohesion, like the dry AM) and melts where its centre passes the screws' cut plane
-  # into the heated barrel, checked every thermo interval. A hot-melt extruder's feed
-  # throat is kept below the binder's melting point for this reason: binder melting in
-  # the throat sticks the feed together and bridges it, and the screws starve. That is
-  # what the model's fed melt did (docs/model.md, "The feed layer does not keep the
-  # screws fed"). inlet: BC is fed molten, cohesive from its insertion on (the study's
-  # model).
-  binder_melts_at: cut_plane
   packing_fraction: 0.55
   velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat
   # One insertion batch fills at most this share of the inlet block's open part. 0.2:

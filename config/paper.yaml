@@ -36,7 +36,6 @@ feed:
   sequential_cycle_segments: 20
   prefill: {region: none, volume_fraction: 0.3}
   inlet_base: above_screws  # the study's hopper, above the screws
-  binder_melts_at: inlet  # the study's model: BC fed molten
 
 simulation:
   rayleigh_fraction: 0.2

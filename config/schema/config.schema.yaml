@@ -242,7 +242,7 @@ properties:
     type: object
     additionalProperties: false
     required: [mode, packing_fraction, velocity, batch_fill_fraction, sequential_cycle_segments,
-               prefill, inlet_base, binder_melts_at]
+               prefill, inlet_base]
     properties:
       mode: {type: string, enum: [flood, metered]}
       flood_factor: {type: number, minimum: 0.1, maximum: 10}
@@ -250,9 +250,6 @@ properties:
       inlet_base:
         enum: [above_screws, cut_plane]
         description: insertion blocks above the screws' top cones, or beside them from the cut plane up
-      binder_melts_at:
-        enum: [inlet, cut_plane]
-        description: BC fed molten (cohesive from its insertion), or fed as a powder that melts below the screws' cut plane
       prefill:
         type: object
         additionalProperties: false

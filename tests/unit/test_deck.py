@@ -84,7 +84,7 @@ def test_deck_contains_the_study_model(default_config, feeding, plan_geometry):
         "cohesionEnergyDensity",
     ):
         line = next(ln for ln in text.splitlines() if f"property/global {name}" in ln)
-        assert len(line.split()[7:]) == 16  # 4 x 4 matrix: AM, BC, wall, BC powder
+        assert len(line.split()[7:]) == 9  # 3 x 3 matrix: AM, BC, wall
     assert "check/timestep/gran" in text
     assert text.count("insert/rate/region") == 2
     assert "rotate origin" in text and f"period {60 / 500!r}" in text
@@ -95,57 +95,11 @@ def test_deck_matrices_are_symmetric_and_scaled(default_config, plan_geometry):
     plan = _plan(default_config, plan_geometry, "premix", cohesion="high")
     line = next(ln for ln in deck.render_deck(plan).splitlines() if "cohesionEnergyDensity" in ln)
     values = [float(v) for v in line.split()[7:]]
-    matrix = [values[4 * k : 4 * k + 4] for k in range(4)]
-    assert all(matrix[i][j] == matrix[j][i] for i in range(4) for j in range(4))
+    matrix = [values[0:3], values[3:6], values[6:9]]
+    assert all(matrix[i][j] == matrix[j][i] for i in range(3) for j in range(3))
     red = default_config["reductions"]
     scale = (1000 / red["stiffness_divisor"]) ** red["cohesion_exponent"]
     assert matrix[1][1] == pytest.approx(default_config["cohesion"]["high"]["BC-BC"] * scale)
-
-
-def _matrix(text: str, name: str) -> list[list[float]]:
-    line = next(ln for ln in text.splitlines() if f"property/global {name}" in ln)
-    values = [float(v) for v in line.split()[7:]]
-    n = int(len(values) ** 0.5)
-    return [values[n * k : n * k + n] for k in range(n)]
-
-
-def test_bc_powder_is_bc_without_cohesion(default_config, plan_geometry):
-    """Atom type 4, BC as fed: BC's stiffness, restitution and friction against every
-    material, and no cohesion with any (materials.with_bc_powder)."""
-    text = deck.render_deck(_plan(default_config, plan_geometry, "side_by_side"))
-    am, bc, wall, powder = 0, 1, 2, 3
-    for name in ("coefficientRestitution", "coefficientFriction", "coefficientRollingFriction"):
-        m = _matrix(text, name)
-        assert [m[powder][k] for k in (am, bc, wall)] == [m[bc][k] for k in (am, bc, wall)]
-        assert m[powder][powder] == m[bc][bc]
-    ced = _matrix(text, "cohesionEnergyDensity")
-    assert ced[bc][bc] > 0 and ced[powder] == [0.0] * 4
-    line = next(ln for ln in text.splitlines() if "property/global youngsModulus" in ln)
-    moduli = [float(v) for v in line.split()[6:]]
-    assert moduli[powder] == moduli[bc]
-
-
-def test_bc_is_fed_as_powder_that_melts_below_the_cut_plane(default_config, plan_geometry):
-    """feed.binder_melts_at cut_plane (the default): BC's template is the powder type,
-    and the run turns powder below the screws' cut plane into BC every thermo interval;
-    inlet: BC is fed as BC and the run does not stop."""
-    plan = _plan(default_config, plan_geometry, "side_by_side")
-    assert plan["binder_melt_z"] == plan_geometry["scaled"]["z_throat_bottom"]
-    text = deck.render_deck(plan)
-    template = next(ln for ln in text.splitlines() if "fix template_bc" in ln)
-    assert "atom_type 4 " in template
-    assert f"variable melted_type atom 4-2*(z<{plan['binder_melt_z']!r})" in text
-    assert (
-        f'run ${{upto}} upto every {plan["thermo_every"]} "set type 4 type v_melted_type"'
-        in text
-    )
-    assert "group bc type 2 4" in text
-    default_config["feed"]["binder_melts_at"] = "inlet"
-    plan = _plan(default_config, plan_geometry, "side_by_side")
-    text = deck.render_deck(plan)
-    assert plan["binder_melt_z"] is None
-    assert "atom_type 2 " in next(ln for ln in text.splitlines() if "fix template_bc" in ln)
-    assert "set type" not in text and "\nrun ${upto} upto\n" in text
 
 
 def test_reductions_are_reported(default_config, plan_geometry):

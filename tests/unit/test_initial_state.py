@@ -110,7 +110,7 @@ def test_packed_state_lies_inside_barrel_and_die_and_outside_the_screws(smoke_ex
     path = tmp_path / "state.data"
     initial_state.write_data_file(path, state, plan["box"], "test")
     lines = path.read_text().splitlines()
-    assert f"{len(x)} atoms" in lines and f"{len(ATOM_TYPES)} atom types" in lines
+    assert f"{len(x)} atoms" in lines and "3 atom types" in lines
     row = lines[lines.index("Atoms") + 2].split()
     assert len(row) == 7 and float(row[3]) in (3510.0, plan["materials"]["density"]["BC"])
     assert all(len(line.split()) == 7 for line in lines[lines.index("Atoms") + 2 :])

@@ -11,12 +11,8 @@ from __future__ import annotations
 PARTICLE_TYPES = ("AM", "BC")
 #: Every material with contact properties, in the order of the deck's per-type matrices.
 MATERIAL_TYPES = (*PARTICLE_TYPES, "wall")
-#: BC as the feed holds it, before its binder melts (``feed.binder_melts_at``): BC's
-#: particles and contact properties without cohesion. Only the case decks use it, and
-#: ``snapshots.read_dump`` reads it as BC.
-BC_POWDER = "BC_powder"
 #: LIGGGHTS atom-type ids: the particles' ``type`` column in dumps, snapshots, sections.
-ATOM_TYPES = {"AM": 1, "BC": 2, "wall": 3, BC_POWDER: 4}
+ATOM_TYPES = {"AM": 1, "BC": 2, "wall": 3}
 #: Particle type name by atom-type id (what a ``type`` column value means).
 TYPE_NAMES = {ATOM_TYPES[t]: t for t in PARTICLE_TYPES}
 #: The particle-particle pairs whose partial RDFs and coordination numbers are reported.

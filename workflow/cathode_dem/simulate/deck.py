@@ -12,7 +12,7 @@ run's work folder, so nothing from config reaches the deck as free text.
 from __future__ import annotations
 
 from cathode_dem.simulate.materials import pair_map
-from cathode_dem.vocabulary import ATOM_TYPES, BC_POWDER
+from cathode_dem.vocabulary import ATOM_TYPES, MATERIAL_TYPES, PARTICLE_TYPES
 
 #: The packed initial state's data file in the work folder (``initial_state``).
 INITIAL_STATE_FILE = "initial_state.data"
@@ -48,29 +48,15 @@ def deck_number(value: float) -> str:
     return repr(float(value))
 
 
-def deck_types(numbers: dict) -> tuple[str, ...]:
-    """The materials a deck's per-type matrices cover, in atom-type order: AM, BC and
-    wall, and the BC powder where the plan's materials define it (a case's deck)."""
-    types = tuple(sorted(numbers["materials"]["youngs_modulus"], key=ATOM_TYPES.__getitem__))
-    if [ATOM_TYPES[t] for t in types] != list(range(1, len(types) + 1)):
-        raise ValueError(f"the materials {types} are not atom types 1..{len(types)}")
-    return types
+def pair_property_line(name: str, values: dict[tuple[str, str], float]) -> str:
+    """A ``property/global ... peratomtypepair`` line over AM, BC, wall (row-major)."""
+    flat = [deck_number(values[(a, b)]) for a in MATERIAL_TYPES for b in MATERIAL_TYPES]
+    return f"fix m_{name} all property/global {name} peratomtypepair 3 " + " ".join(flat)
 
 
-def pair_property_line(
-    name: str, values: dict[tuple[str, str], float], types: tuple[str, ...]
-) -> str:
-    """A ``property/global ... peratomtypepair`` line over ``types`` (row-major)."""
-    flat = [deck_number(values[(a, b)]) for a in types for b in types]
-    return (
-        f"fix m_{name} all property/global {name} peratomtypepair {len(types)} "
-        + " ".join(flat)
-    )
-
-
-def type_property_line(name: str, values: dict[str, float], types: tuple[str, ...]) -> str:
-    """A ``property/global ... peratomtype`` line over ``types``."""
-    flat = [deck_number(values[t]) for t in types]
+def type_property_line(name: str, values: dict[str, float]) -> str:
+    """A ``property/global ... peratomtype`` line over AM, BC, wall."""
+    flat = [deck_number(values[t]) for t in MATERIAL_TYPES]
     return f"fix m_{name} all property/global {name} peratomtype " + " ".join(flat)
 
 
@@ -78,26 +64,19 @@ def physics_lines(numbers: dict) -> list[str]:
     """Neighbour list, material properties, contact model, time step and gravity.
 
     ``numbers`` is a plan, or any dict with its keys ``soft_particles``,
-    ``neighbor_skin``, ``materials``, ``dt`` and ``gravity``; the matrices cover
-    ``deck_types(numbers)``.
+    ``neighbor_skin``, ``materials``, ``dt`` and ``gravity``.
     """
     mat = numbers["materials"]
-    types = deck_types(numbers)
     lines = ["soft_particles yes"] if numbers["soft_particles"] else []
     return lines + [
         f"neighbor {deck_number(numbers['neighbor_skin'])} bin",
         "neigh_modify delay 0",
-        type_property_line("youngsModulus", mat["youngs_modulus"], types),
-        type_property_line("poissonsRatio", mat["poisson_ratio"], types),
-        *(
-            pair_property_line(name, pair_map(mat[key]), types)
-            for name, key in (
-                ("coefficientRestitution", "restitution"),
-                ("coefficientFriction", "friction"),
-                ("coefficientRollingFriction", "rolling_friction"),
-                ("cohesionEnergyDensity", "cohesion_energy_density"),
-            )
-        ),
+        type_property_line("youngsModulus", mat["youngs_modulus"]),
+        type_property_line("poissonsRatio", mat["poisson_ratio"]),
+        pair_property_line("coefficientRestitution", pair_map(mat["restitution"])),
+        pair_property_line("coefficientFriction", pair_map(mat["friction"])),
+        pair_property_line("coefficientRollingFriction", pair_map(mat["rolling_friction"])),
+        pair_property_line("cohesionEnergyDensity", pair_map(mat["cohesion_energy_density"])),
         f"pair_style gran {PAIR_STYLE}",
         "pair_coeff * *",
         f"timestep {deck_number(numbers['dt'])}",
@@ -158,27 +137,6 @@ def filament_support_lines(support: dict) -> list[str]:
     ]
 
 
-def fed_atom_type(plan: dict, ptype: str) -> int:
-    """The atom type a powder is fed as: BC as its powder where it melts in the barrel
-    (``binder_melt_z``), else the particle type itself."""
-    if ptype == "BC" and plan["binder_melt_z"] is not None:
-        return ATOM_TYPES[BC_POWDER]
-    return ATOM_TYPES[ptype]
-
-
-def run_lines(plan: dict) -> list[str]:
-    """The segment's run up to step ``upto``. Where the binder melts in the barrel, the
-    run stops every thermo interval to turn the BC powder below the melt plane into BC
-    (an atom-style variable gives each powder particle its new type)."""
-    if plan["binder_melt_z"] is None:
-        return ["run ${upto} upto"]
-    powder, bc = ATOM_TYPES[BC_POWDER], ATOM_TYPES["BC"]
-    return [
-        f"variable melted_type atom {powder}-{powder - bc}*(z<{deck_number(plan['binder_melt_z'])})",
-        f'run ${{upto}} upto every {plan["thermo_every"]} "set type {powder} type v_melted_type"',
-    ]
-
-
 def render_deck(plan: dict) -> str:
     """The complete LIGGGHTS input of one case (see module docstring for its variables)."""
     box = " ".join(deck_number(v) for v in plan["box"])
@@ -200,7 +158,7 @@ def render_deck(plan: dict) -> str:
         *(
             [f'  "read_data {INITIAL_STATE_FILE}" &']
             if packed
-            else [f'  "region domain block {box} units box" &', f'  "create_box {len(deck_types(plan))} domain" &']
+            else [f'  "region domain block {box} units box" &', '  "create_box 3 domain" &']
         ),
         "else &",
         '  "read_restart ${restart_in}" &',
@@ -227,13 +185,12 @@ def render_deck(plan: dict) -> str:
         )
     lines += feed_lid_lines(plan)
     lines.append(f"fix outlet_face all mesh/surface/planar file meshes/outlet.stl type {wall_type}")
-    # BC's group holds its powder too: a particle is counted as BC before and after it melts
-    lines += [f"group am type {ATOM_TYPES['AM']}", f"group bc type {ATOM_TYPES['BC']} {ATOM_TYPES[BC_POWDER]}"]
+    lines += [f"group {t.lower()} type {ATOM_TYPES[t]}" for t in PARTICLE_TYPES]
     for ptype, seeds in (("AM", plan["seeds"]["AM"]), ("BC", plan["seeds"]["BC"])):
         key = ptype.lower()
         lines += [
             f"fix template_{key} all particletemplate/sphere {seeds[0]} atom_type "
-            f"{fed_atom_type(plan, ptype)} density constant {deck_number(mat['density'][ptype])} "
+            f"{ATOM_TYPES[ptype]} density constant {deck_number(mat['density'][ptype])} "
             f"radius constant {deck_number(mat['diameter'][ptype] / 2)} volume_limit 1e-24",
             f"fix dist_{key} all particledistribution/discrete {seeds[1]} 1 template_{key} 1.0",
         ]
@@ -300,7 +257,7 @@ def render_deck(plan: dict) -> str:
         "thermo_style custom " + " ".join(THERMO_COLUMNS),
         f"thermo {plan['thermo_every']}",
         "thermo_modify lost ignore norm no",
-        *run_lines(plan),
+        "run ${upto} upto",
         "write_restart ${restart_out}",
         "write_dump all custom ${snapshot_out} " + " ".join(SNAPSHOT_COLUMNS),
     ]

@@ -21,29 +21,24 @@ def read_log(path: Path) -> str:
 
 
 def segment_thermo(text: str) -> list[dict[str, float]]:
-    """Thermo rows of a segment, keyed by THERMO_COLUMNS, one per step.
-
-    A segment is one ``run``; one that stops every thermo interval (``deck.run_lines``)
-    prints a block per stop, each starting with the row the last one ended on.
-    """
-    rows: dict[int, dict[str, float]] = {}
+    """Thermo rows of a segment (the last run in its log), keyed by THERMO_COLUMNS."""
+    rows: list[dict[str, float]] = []
     in_block = False
     for line in text.splitlines():
         parts = line.split()
         if parts[:1] == ["Step"]:
-            in_block = True
+            rows, in_block = [], True
             continue
         if in_block:
             if len(parts) == len(THERMO_COLUMNS):
                 try:
-                    row = dict(zip(THERMO_COLUMNS, map(float, parts), strict=True))
-                    rows.setdefault(int(row["step"]), row)
+                    rows.append(dict(zip(THERMO_COLUMNS, map(float, parts), strict=True)))
                     continue
                 except ValueError:
                     pass
             if line.startswith("Loop time"):
                 in_block = False
-    return [rows[step] for step in sorted(rows)]
+    return rows
 
 
 def thermo_by_header(text: str) -> list[dict[str, float]]:

@@ -13,7 +13,7 @@ import logging
 import math
 from dataclasses import dataclass
 
-from cathode_dem.vocabulary import BC_POWDER, MATERIAL_TYPES, PARTICLE_TYPES
+from cathode_dem.vocabulary import MATERIAL_TYPES, PARTICLE_TYPES
 
 log = logging.getLogger(__name__)
 
@@ -82,27 +82,6 @@ def pair_map(values: dict[str, float]) -> dict[tuple[str, str], float]:
 def pair_keyed(values: dict[tuple[str, str], float]) -> dict[str, float]:
     """A symmetric {(A, B): value} map back to config's "A-B" keys, each pair once."""
     return {f"{a}-{b}": v for (a, b), v in values.items() if a <= b}
-
-
-def with_bc_powder(deck_materials: dict) -> dict:
-    """The deck's materials with BC as the feed holds it (``BC_POWDER``) added.
-
-    ``deck_materials`` is a plan's ``materials`` (per-type and "A-B" pair-keyed values).
-    The powder is BC's particles with BC's stiffness, restitution and friction against
-    every material, itself included, and no cohesion with any: the binder is still
-    solid polymer powder, like the dry AM (whose AM-AM cohesion is zero too). It takes
-    on BC's cohesion as it melts (``feed.binder_melts_at``).
-    """
-    out = {key: dict(value) for key, value in deck_materials.items()}
-    for key in ("youngs_modulus", "poisson_ratio"):
-        out[key][BC_POWDER] = out[key]["BC"]
-    for key in ("restitution", "friction", "rolling_friction", "cohesion_energy_density"):
-        pairs = pair_map(out[key])
-        for other in (*MATERIAL_TYPES, BC_POWDER):
-            partner = "BC" if other == BC_POWDER else other
-            value = 0.0 if key == "cohesion_energy_density" else pairs[("BC", partner)]
-            out[key][f"{other}-{BC_POWDER}"] = value
-    return out
 
 
 def shear_modulus(youngs_modulus: float, poisson_ratio: float) -> float:

@@ -206,7 +206,6 @@ def write_case_outputs(
         "mpi_ranks": plan["mpi_ranks"],
         "filament_support": plan["filament_support"]["kind"],
         "feed_inlet_base": plan["feed_inlet_base"],
-        "feed_binder_melts_at": plan["feed_binder_melts_at"],
         "cost": predicted_and_measured(plan, segs),
         "reductions": reductions,
         "software": software_versions(workdir),

@@ -224,20 +224,16 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
             "am_mass_fraction": formulation.am_mass_fraction,
             "bc_mass_fraction": formulation.bc_mass_fraction,
         },
-        "materials": materials.with_bc_powder(
-            {
-                "diameter": sim.diameter,
-                "density": sim.density,
-                "youngs_modulus": {**sim.youngs_modulus},
-                "poisson_ratio": {**sim.poisson_ratio},
-                "restitution": contact["restitution"],
-                "friction": contact["friction"],
-                "rolling_friction": contact["rolling_friction"],
-                "cohesion_energy_density": materials.pair_keyed(sim.cohesion_energy_density),
-            }
-        ),
-        "feed_binder_melts_at": feed_cfg["binder_melts_at"],
-        "binder_melt_z": binder_melt_z(feed_cfg["binder_melts_at"], geometry),
+        "materials": {
+            "diameter": sim.diameter,
+            "density": sim.density,
+            "youngs_modulus": {**sim.youngs_modulus},
+            "poisson_ratio": {**sim.poisson_ratio},
+            "restitution": contact["restitution"],
+            "friction": contact["friction"],
+            "rolling_friction": contact["rolling_friction"],
+            "cohesion_energy_density": materials.pair_keyed(sim.cohesion_energy_density),
+        },
         "seeds": {
             "AM": [_seed(study["seed"], k) for k in (1, 2, 3, 4)],
             "BC": [_seed(study["seed"], k) for k in (5, 6, 7, 8)],
@@ -269,12 +265,6 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     }
     plan["reductions"]["initial_state"] = initial_state_record(plan["prefill"])
     return plan
-
-
-def binder_melt_z(melts_at: str, geometry: dict) -> float | None:
-    """Height below which fed BC powder melts: the screws' cut plane, where they enter
-    the heated barrel (``cut_plane``); None where BC is fed molten (``inlet``)."""
-    return geometry["scaled"]["z_throat_bottom"] if melts_at == "cut_plane" else None
 
 
 def filament_support(kind: str, geometry: dict, gravity: float, margin: float) -> dict:

@@ -17,14 +17,12 @@ import h5py
 import numpy as np
 
 from cathode_dem.io import DamagedFileError, atomic_path, open_hdf5, read_json, write_text
-from cathode_dem.vocabulary import ATOM_TYPES, BC_POWDER
 
 
 def read_dump(path: str | os.PathLike[str]) -> dict[str, np.ndarray | int]:
     """Parse a LIGGGHTS ``custom`` dump with columns id type x y z vx vy vz radius.
 
-    BC's powder (not yet melted) reads as BC: every stage counts materials. A dump
-    that is cut off or garbled raises DamagedFileError.
+    A dump that is cut off or garbled raises DamagedFileError.
     """
     with open(path) as fh:
         lines = fh.readlines()
@@ -40,12 +38,10 @@ def read_dump(path: str | os.PathLike[str]) -> dict[str, np.ndarray | int]:
     col = {name: i for i, name in enumerate(header)}
     order = np.argsort(data[:, col["id"]], kind="stable") if n else np.arange(0)
     data = data[order]
-    types = data[:, col["type"]].astype(np.int8)
-    types[types == ATOM_TYPES[BC_POWDER]] = ATOM_TYPES["BC"]
     return {
         "step": step,
         "id": data[:, col["id"]].astype(np.int64),
-        "type": types,
+        "type": data[:, col["type"]].astype(np.int8),
         "x": data[:, [col["x"], col["y"], col["z"]]].astype(np.float64),
         "v": data[:, [col["vx"], col["vy"], col["vz"]]].astype(np.float32),
         "radius": data[:, col["radius"]].astype(np.float64),
