@@ -210,6 +210,17 @@ feed:
   # cohesive BC mostly stays there; cases A-C took almost nothing in after 1-2.5
   # revolutions, and D took in AM it did not extrude.
   inlet_base: cut_plane
+  # The crammer over the cut-plane feed (simulate/feed_layer.py crammer): every
+  # particle between the cut plane and the lid is pushed down, on top of gravity, so
+  # that a full layer presses on the channel mouths at this many times the paste's
+  # tensile strength (Rumpf: packing_fraction x cohesion_criterion.coordination_number
+  # x the BC-BC pull-off force / (pi d_BC^2), at the preset's reduction). Why: the cut
+  # plane lies inside the barrel, 5 % of the screws from their tip, where the screws
+  # upstream press molten paste on; the layer's own weight presses at 3e-4 of the CED
+  # and left the screws unfed (docs/model.md, "The feed layer does not keep the screws
+  # fed"). A paste flows where it is loaded beyond its strength; 2, the margin the
+  # cohesion criterion asks of the same estimate. null: no crammer.
+  crammer_pressure_over_strength: 2.0
   packing_fraction: 0.55
   velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat
   # One insertion batch fills at most this share of the inlet block's open part. 0.2:

@@ -36,6 +36,7 @@ feed:
   sequential_cycle_segments: 20
   prefill: {region: none, volume_fraction: 0.3}
   inlet_base: above_screws  # the study's hopper, above the screws
+  crammer_pressure_over_strength: null  # the study's hopper feeds by gravity
 
 simulation:
   rayleigh_fraction: 0.2

@@ -250,6 +250,11 @@ properties:
       inlet_base:
         enum: [above_screws, cut_plane]
         description: insertion blocks above the screws' top cones, or beside them from the cut plane up
+      crammer_pressure_over_strength:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        maximum: 100
+        description: the feed layer pressed on the screws at this many times the paste's tensile strength; null for none
       prefill:
         type: object
         additionalProperties: false

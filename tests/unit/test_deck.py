@@ -161,7 +161,7 @@ def test_the_belt_carries_the_weight_of_the_filament_tube_only(default_config, p
     assert default_config["simulation"]["filament_support"] == "hanging"
     hanging = _plan(default_config, plan_geometry, "side_by_side")
     assert hanging["filament_support"] == {"kind": "hanging"}
-    assert "addforce" not in deck.render_deck(hanging)
+    assert "fix belt" not in deck.render_deck(hanging)
     default_config["simulation"]["filament_support"] = "belt"
     plan = _plan(default_config, plan_geometry, "side_by_side")
     support, scaled = plan["filament_support"], plan_geometry["scaled"]
@@ -207,3 +207,21 @@ def test_a_cut_plane_feed_inserts_beside_the_screw_cones(default_config, plan_ge
     assert "fix feed_lid all wall/gran" in text and "primitive type 3 zplane" in text
     assert above["feed_lid_z"] is None and "feed_lid" not in deck.render_deck(above)
     assert "intersect" not in deck.render_deck(above)
+
+
+def test_the_crammer_pushes_the_feed_layer(default_config, plan_geometry):
+    """feed.crammer_pressure_over_strength (the default 2): the layer from the cut plane to
+    the lid is pushed down; its pressure is twice the paste's Rumpf strength at the
+    preset's reduction, which grows with the cohesion set; null: no push."""
+    low = _plan(default_config, plan_geometry, "side_by_side")
+    high = _plan(default_config, plan_geometry, "side_by_side", cohesion="high")
+    crammer = low["feed_crammer"]
+    assert crammer["pressure"] == pytest.approx(2.0 * crammer["strength"])
+    assert crammer["block"][4:] == [plan_geometry["scaled"]["z_throat_bottom"], low["feed_lid_z"]]
+    assert high["feed_crammer"]["pressure"] > crammer["pressure"] > 0
+    text = deck.render_deck(low)
+    assert f"variable crammer_push atom -mass*{crammer['acceleration']!r}" in text
+    assert "fix crammer all addforce 0.0 0.0 v_crammer_push region crammer" in text
+    default_config["feed"]["crammer_pressure_over_strength"] = None
+    plan = _plan(default_config, plan_geometry, "side_by_side")
+    assert plan["feed_crammer"] is None and "crammer" not in deck.render_deck(plan)

@@ -84,3 +84,20 @@ def test_cut_plane_layer_is_the_band_less_the_cones(plan_geometry):
     )
     assert band < above
     assert feed_layer.layer_volume("metered", plan_geometry, top) == 0.0
+
+
+def test_crammer_presses_a_full_layer_at_its_pressure():
+    """The push per unit mass times the layer's bulk density and height is the stated
+    pressure: a full layer presses its base at pressure_over_strength x strength."""
+    layer = [-1e-4, 1e-4, -1e-4, 1e-4, 3e-4, 3.6e-4]
+    out = feed_layer.crammer(2.0, 0.5, layer, 1100.0)
+    assert out["pressure"] == pytest.approx(1.0)
+    assert out["acceleration"] * 1100.0 * 0.6e-4 == pytest.approx(out["pressure"])
+    assert out["block"] == layer
+    assert feed_layer.crammer(None, 0.5, layer, 1100.0) is None
+
+
+def test_rumpf_strength_loads_every_contact_of_a_cross_section():
+    assert feed_layer.rumpf_strength(0.5, 3.0, 1e-9, 5e-6) == pytest.approx(
+        0.5 * 3.0 * 1e-9 / (math.pi * 25e-12)
+    )

@@ -11,7 +11,7 @@ from cathode_dem.startup import validate
 HOSTILE = ["C; rm -rf ~", "$(touch /tmp/x)", "`id`", "a\nshell echo owned", "../../etc", "C|cat"]
 TOKEN = re.compile(
     r"^(==|\*|count\([a-z]+\)|\(step>0\)\*\$\{[a-z_]+\}|[A-Za-z_][A-Za-z0-9_/\[\]\.]*"
-    r"|[-+]?\d[\d.eE+-]*|\$\{[a-z_]+\}|&|\"|'|#.*)$"
+    r"|[-+]?\d[\d.eE+-]*|\$\{[a-z_]+\}|&|\"|'|#.*|-?mass\*\d[\d.eE+-]*)$"
 )
 
 

@@ -125,6 +125,20 @@ def feed_lid_lines(plan: dict) -> list[str]:
     ]
 
 
+def crammer_lines(plan: dict) -> list[str]:
+    """The crammer (``feed_layer.crammer``): every particle in the feed layer pushed
+    down at its acceleration, on top of gravity; nothing without one."""
+    crammer = plan["feed_crammer"]
+    if crammer is None:
+        return []
+    block = " ".join(deck_number(v) for v in crammer["block"])
+    return [
+        f"region crammer block {block} units box",
+        f"variable crammer_push atom -mass*{deck_number(crammer['acceleration'])}",
+        "fix crammer all addforce 0.0 0.0 v_crammer_push region crammer",
+    ]
+
+
 def filament_support_lines(support: dict) -> list[str]:
     """The belt (``runplan.filament_support``): each particle's weight given back upward
     inside the filament tube; nothing for a hanging filament."""
@@ -239,6 +253,7 @@ def render_deck(plan: dict) -> str:
         else:
             lines.append(f"variable n_pre_{key} equal 0")
     lines += filament_support_lines(plan["filament_support"])
+    lines += crammer_lines(plan)
     lines += [
         "fix integrate all nve/sphere",
         "fix out_am am massflow/mesh mesh outlet_face vec_side 0.0 0.0 -1.0 "

@@ -10,7 +10,9 @@ keeps the layer ``inlet_height_am_diameters`` deep: without it the paste climbs 
 turning cones and the pile grows back towards the whole throat (docs/model.md). At the
 default's gravity the pile's weight stress is 3e-4 of the cohesive stress, so the layer
 above the channel mouths never pressed powder into the screws; what feeds them is the
-powder at the mouths.
+powder at the mouths. The cut plane lies inside the real barrel (the default models the
+last 5 % of the screws), where the screws upstream press molten paste on: ``crammer``
+stands in for them with a stated pressure on the layer.
 """
 
 from __future__ import annotations
@@ -131,3 +133,34 @@ def layer_volume(mode: str, geometry: dict, top: float) -> float:
     if top < scaled["z_screw_top"]:
         cones *= _cone_volume_below(scaled, top) / _cone_volume_below(scaled, math.inf)
     return max(0.0, volumes["throat_area"] * height - cones)
+
+
+def rumpf_strength(
+    solid_fraction: float, coordination: float, pull_off: float, diameter: float
+) -> float:
+    """Rumpf's tensile strength of a packing: phi Z F_po / (pi d^2) (Pa)."""
+    return solid_fraction * coordination * pull_off / (math.pi * diameter**2)
+
+
+def crammer(
+    pressure_over_strength: float | None,
+    strength: float,
+    layer: list[float],
+    bulk_density: float,
+) -> dict | None:
+    """The crammer over a cut-plane feed: a downward push on every particle in the feed
+    layer (``layer``: xlo xhi ylo yhi zlo zhi, the cut plane to the lid) whose sum over a
+    full layer presses the layer's base at ``pressure_over_strength`` times the paste's
+    tensile ``strength``. The push is an acceleration on each particle's mass: a layer of
+    height H at ``bulk_density`` (solid density times the feed's packing) weighs
+    bulk_density a H per unit area. None without a crammer."""
+    if pressure_over_strength is None:
+        return None
+    pressure = pressure_over_strength * strength
+    height = layer[5] - layer[4]
+    return {
+        "block": layer,
+        "pressure": pressure,
+        "strength": strength,
+        "acceleration": pressure / (bulk_density * height),
+    }

@@ -206,6 +206,7 @@ def write_case_outputs(
         "mpi_ranks": plan["mpi_ranks"],
         "filament_support": plan["filament_support"]["kind"],
         "feed_inlet_base": plan["feed_inlet_base"],
+        "feed_crammer": plan["feed_crammer"],
         "cost": predicted_and_measured(plan, segs),
         "reductions": reductions,
         "software": software_versions(workdir),

@@ -165,6 +165,32 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
 
     block_top = max(f["block"][5] for f in feed.values())
     lid_z = feed_layer.lid_height(feed_cfg, block_top, geometry)
+    bc_bc = materials.pull_off_force(
+        sim.cohesion_energy_density[("BC", "BC")],
+        materials.effective_modulus(
+            sim.youngs_modulus["BC"],
+            sim.poisson_ratio["BC"],
+            sim.youngs_modulus["BC"],
+            sim.poisson_ratio["BC"],
+        ),
+        materials.reduced_radius(0.5 * sim.diameter["BC"], 0.5 * sim.diameter["BC"]),
+    )
+    solid_density = sum(volume_share[t] * sim.density[t] for t in PARTICLE_TYPES)
+    crammer = feed_layer.crammer(
+        feed_cfg.get("crammer_pressure_over_strength"),
+        feed_layer.rumpf_strength(
+            feed_cfg["packing_fraction"],
+            config["cohesion_criterion"]["coordination_number"],
+            bc_bc,
+            sim.diameter["BC"],
+        ),
+        [
+            *geometry["box"][:4],
+            geometry["scaled"]["z_throat_bottom"],
+            block_top if lid_z is None else lid_z,
+        ],
+        solid_density * feed_cfg["packing_fraction"],
+    )
     contact = config["contact"]
     plan = {
         "study": study["name"],
@@ -204,6 +230,7 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "free_volume": geometry["volumes"]["free_volume"],
         "feed_inlet_base": feed_cfg["inlet_base"],
         "feed_lid_z": lid_z,
+        "feed_crammer": crammer,
         "feed_layer_volume": feed_layer.layer_volume(
             feed_cfg["mode"], geometry, block_top if lid_z is None else lid_z
         ),
