@@ -225,3 +225,13 @@ def test_the_crammer_pushes_the_feed_layer(default_config, plan_geometry):
     default_config["feed"]["crammer_pressure_over_strength"] = None
     plan = _plan(default_config, plan_geometry, "side_by_side")
     assert plan["feed_crammer"] is None and "crammer" not in deck.render_deck(plan)
+
+
+def test_the_plan_reads_only_its_config_sections(default_config, plan_geometry):
+    """The deck rule passes only PLAN_CONFIG_KEYS (a change elsewhere reruns no
+    simulation), so the plan must be buildable from them alone."""
+    subset = {k: default_config[k] for k in runplan.PLAN_CONFIG_KEYS}
+    for feeding in FEEDING_STRATEGIES:
+        assert _plan(subset, plan_geometry, feeding) == _plan(
+            default_config, plan_geometry, feeding
+        )

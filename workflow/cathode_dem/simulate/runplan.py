@@ -20,6 +20,7 @@ PLAN_CONFIG_KEYS = (
     "materials",
     "contact",
     "cohesion",
+    "cohesion_criterion",
     "reductions",
     "feed",
     "simulation",
