@@ -214,13 +214,12 @@ feed:
   # particle between the cut plane and the lid is pushed down, on top of gravity, so
   # that a full layer presses on the channel mouths at this many times the paste's
   # tensile strength (Rumpf: packing_fraction x cohesion_criterion.coordination_number
-  # x the BC-BC pull-off force / (pi d_BC^2), at the preset's reduction). Why: the cut
-  # plane lies inside the barrel, 5 % of the screws from their tip, where the screws
-  # upstream press molten paste on; the layer's own weight presses at 3e-4 of the CED
-  # and left the screws unfed (docs/model.md, "The feed layer does not keep the screws
-  # fed"). A paste flows where it is loaded beyond its strength; 2, the margin the
-  # cohesion criterion asks of the same estimate. null: no crammer.
-  crammer_pressure_over_strength: 2.0
+  # x the BC-BC pull-off force / (pi d_BC^2), at the preset's reduction). It stands in
+  # for the screws upstream of the cut plane, which lies inside the barrel, 5 % of the
+  # screws from their tip. null (no crammer) until the pressure is argued: measured on
+  # case C (docs/model.md, "Two feeds tried against it"), 2 leaves the screws unfed as
+  # the layer's own weight does, 20 and 100 keep BC entering and compact the paste.
+  crammer_pressure_over_strength: null
   packing_fraction: 0.55
   velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat
   # One insertion batch fills at most this share of the inlet block's open part. 0.2:

@@ -11,6 +11,7 @@ pytestmark = [pytest.mark.integration, pytest.mark.liggghts]
 
 
 def test_particles_in_the_feed_layer_are_pushed_down(default_config, plan_geometry, tmp_path):
+    default_config["feed"]["crammer_pressure_over_strength"] = 20.0
     case = {"case": "C", "feeding": "side_by_side", "cohesion": "low", "rpm": 500}
     plan = runplan.build_plan(default_config, case, plan_geometry)
     crammer = plan["feed_crammer"]

@@ -210,9 +210,10 @@ def test_a_cut_plane_feed_inserts_beside_the_screw_cones(default_config, plan_ge
 
 
 def test_the_crammer_pushes_the_feed_layer(default_config, plan_geometry):
-    """feed.crammer_pressure_over_strength (the default 2): the layer from the cut plane to
-    the lid is pushed down; its pressure is twice the paste's Rumpf strength at the
-    preset's reduction, which grows with the cohesion set; null: no push."""
+    """feed.crammer_pressure_over_strength 2: the layer from the cut plane to the lid is
+    pushed down; its pressure is twice the paste's Rumpf strength at the preset's
+    reduction, which grows with the cohesion set; null (the default): no push."""
+    default_config["feed"]["crammer_pressure_over_strength"] = 2.0
     low = _plan(default_config, plan_geometry, "side_by_side")
     high = _plan(default_config, plan_geometry, "side_by_side", cohesion="high")
     crammer = low["feed_crammer"]
