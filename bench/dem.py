@@ -55,6 +55,19 @@ def _launcher(ranks: int) -> list[str]:
     return ["mpirun", "--oversubscribe", "--bind-to", "none", "-n", str(ranks)]
 
 
+def run_liggghts(workdir: Path, deck: str, variables: dict, ranks: int = 1) -> str:
+    """Run ``deck`` (written to ``in.bench``) in ``workdir`` with ``variables`` as
+    ``-var`` pairs; return its log. A failed run raises RuntimeError with its output's end."""
+    (workdir / "in.bench").write_text(deck)
+    cmd = [*_launcher(ranks), "liggghts", "-in", "in.bench", "-log", "log.bench", "-echo", "none"]
+    for key, value in variables.items():
+        cmd += ["-var", key, str(value)]
+    res = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise RuntimeError(f"LIGGGHTS failed ({workdir}):\n{res.stdout[-2000:]}")
+    return (workdir / "log.bench").read_text()
+
+
 def plain_deck(plan: dict) -> str:
     """The case's deck without monitoring: no time-step check, thermo ``step atoms``."""
     lines = []
@@ -90,7 +103,6 @@ def run_plain(plan: dict, geometry_dir: Path, workdir: Path, ranks: int) -> dict
     (workdir / "meshes").mkdir(parents=True)
     for name in [*plan["wall_meshes"], "outlet"]:
         shutil.copyfile(geometry_dir / f"{name}.stl", workdir / "meshes" / f"{name}.stl")
-    (workdir / "in.plain").write_text(plain_deck(plan))
     # the same packed start as the stage's (none if the plan starts otherwise)
     initial_state.write_for_plan(plan, workdir / "meshes", workdir / INITIAL_STATE_FILE)
     upto = plan["max_segments"] * plan["segment_steps"]
@@ -103,15 +115,10 @@ def run_plain(plan: dict, geometry_dir: Path, workdir: Path, ranks: int) -> dict
         feed_am=1,
         feed_bc=1,
     )
-    cmd = [*_launcher(ranks), "liggghts", "-in", "in.plain", "-log", "log.plain", "-echo", "none"]
-    for key, value in variables.items():
-        cmd += ["-var", key, str(value)]
-    wall, cpu, res = cpu_timed(
-        lambda: subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
+    wall, cpu, log_text = cpu_timed(
+        lambda: run_liggghts(workdir, plain_deck(plan), variables, ranks)
     )
-    if res.returncode != 0:
-        raise RuntimeError(f"plain LIGGGHTS run failed ({workdir}):\n{res.stdout[-2000:]}")
-    step, psteps = particle_steps((workdir / "log.plain").read_text())
+    step, psteps = particle_steps(log_text)
     return {"wall": wall, "cpu": cpu, "step": step, "particle_steps": psteps}
 
 

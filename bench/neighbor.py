@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import re
 import shutil
-import subprocess
 import tempfile
 from pathlib import Path
 
@@ -27,7 +26,7 @@ from cathode_dem.io import read_json
 from cathode_dem.simulate import initial_state
 from cathode_dem.simulate.deck import INITIAL_STATE_FILE, render_deck
 from common import ROOT, liggghts_version, median, row, write_result
-from dem import _launcher, make_plans
+from dem import make_plans, run_liggghts
 
 NEIGHBOR_LINE = re.compile(r"^neighbor \S+ bin$", re.MULTILINE)
 
@@ -53,14 +52,7 @@ def loop_time(log_text: str) -> tuple[float, int]:
 
 def run_variant(workdir: Path, deck: str, variables: dict) -> dict:
     """One LIGGGHTS process on ``deck`` in ``workdir`` (meshes and state already there)."""
-    (workdir / "in.bench").write_text(deck)
-    cmd = [*_launcher(1), "liggghts", "-in", "in.bench", "-log", "log.bench", "-echo", "none"]
-    for key, value in variables.items():
-        cmd += ["-var", key, str(value)]
-    res = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
-    if res.returncode != 0:
-        raise RuntimeError(f"LIGGGHTS failed ({workdir}):\n{res.stdout[-2000:]}")
-    seconds, atoms = loop_time((workdir / "log.bench").read_text())
+    seconds, atoms = loop_time(run_liggghts(workdir, deck, variables))
     return {"loop": seconds, "atoms": atoms}
 
 
