@@ -57,8 +57,9 @@ def run_variant(workdir: Path, deck: str, variables: dict) -> dict:
 
 
 def prepare(restart: Path | None, steps_periods: int, quick: bool, tmp: Path) -> tuple:
-    """Work folder, the deck to vary, the LIGGGHTS variables, a description of the state
-    and the thermo period (steps)."""
+    """Work folder, the deck to vary, the LIGGGHTS variables, a description of the state,
+    the thermo period (steps) and the simulated BC diameter (the plan's: skins are counted
+    in it, as ``runplan.neighbor_skin`` does)."""
     work = tmp / "work"
     (work / "meshes").mkdir(parents=True)
     first = 0
@@ -71,6 +72,7 @@ def prepare(restart: Path | None, steps_periods: int, quick: bool, tmp: Path) ->
         first = _restart_step(rundir, restart)
         variables = dict(resume=1, restart_in="state.restart")
         state = f"restart {restart.name} of {rundir.parent.name} ({rundir.parent}), step {first}"
+        plan = read_json(rundir.parent / "plan.json")
     else:
         plan, _, geometry_dir = make_plans(2, quick, tmp)
         for name in [*plan["wall_meshes"], "outlet"]:
@@ -88,7 +90,7 @@ def prepare(restart: Path | None, steps_periods: int, quick: bool, tmp: Path) ->
         feed_am=1,
         feed_bc=1,
     )
-    return work, deck, variables, state, period
+    return work, deck, variables, state, period, plan["materials"]["diameter"]["BC"]
 
 
 def _segments(rundir: Path) -> list[dict]:
@@ -108,14 +110,13 @@ def _restart_step(rundir: Path, restart: Path) -> int:
 def run(args: argparse.Namespace) -> None:
     config = yaml.safe_load((ROOT / "config/config.yaml").read_text())
     baseline = float(config["simulation"]["neighbor_skin_bc_diameters"])
-    bc_diameter = float(config["materials"]["BC"]["diameter"])
     skins = [baseline] + [s for s in args.skins if s != baseline]
     variants = {f"skin {s:g} BC diameters": (s, None) for s in skins}
     variants[f"skin {baseline:g} BC diameters, atoms never sorted"] = (baseline, 0)
     variants[f"skin {baseline:g} BC diameters, atoms sorted every 100 steps"] = (baseline, 100)
     times: dict[str, list[float]] = {name: [] for name in variants}
     with tempfile.TemporaryDirectory(prefix="bench_neighbor_") as tmpdir:
-        work, deck, variables, state, period = prepare(
+        work, deck, variables, state, period, bc_diameter = prepare(
             args.restart, args.periods, args.quick, Path(tmpdir)
         )
         for k in range(args.repeats):
