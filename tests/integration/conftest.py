@@ -137,3 +137,42 @@ def run_small_deck(folder: Path, plan: dict, domain: list[float], lines: list[st
     )
     assert proc.returncode == 0, proc.stdout[-2000:]
     return proc.stdout
+
+
+def two_free_particles(
+    folder: Path,
+    plan: dict,
+    domain: list[float],
+    centres: list[tuple[float, float, float]],
+    force_lines: list[str],
+    steps: int,
+    quantity: str,
+) -> tuple[float, float]:
+    """Run an AM particle at ``centres[0]`` and a BC particle at ``centres[1]`` (the plan's
+    sizes and densities) for ``steps`` under the plan's physics and ``force_lines``;
+    return each one's per-atom ``quantity`` (a LIGGGHTS keyword such as z or vz)."""
+    mat = plan["materials"]
+    output = run_small_deck(
+        folder,
+        plan,
+        domain,
+        [
+            *(
+                f"create_atoms {k} single {x!r} {y!r} {z!r} units box"
+                for k, (x, y, z) in enumerate(centres, start=1)
+            ),
+            *(
+                f"set atom {k} diameter {mat['diameter'][t]!r} density {mat['density'][t]!r}"
+                for k, t in ((1, "AM"), (2, "BC"))
+            ),
+            *force_lines,
+            "fix integrate all nve/sphere",
+            f"variable q1 equal {quantity}[1]",
+            f"variable q2 equal {quantity}[2]",
+            f"run {steps}",
+            'print "tracked ${q1} ${q2}"',
+        ],
+    )
+    line = next(ln for ln in output.splitlines() if ln.startswith("tracked "))
+    first, second = (float(v) for v in line.split()[1:])
+    return first, second

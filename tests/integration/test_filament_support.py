@@ -4,7 +4,7 @@ tube a particle's weight is carried, above the die exit it still falls."""
 import pytest
 from cathode_dem.simulate import deck, runplan
 
-from tests.integration.conftest import run_small_deck
+from tests.integration.conftest import two_free_particles
 
 pytestmark = [pytest.mark.integration, pytest.mark.liggghts]
 
@@ -19,29 +19,18 @@ def test_a_particle_in_the_tube_keeps_its_height_and_one_above_falls(
     x, y = cyl["x"], cyl["y"]
     z_tube, z_die = 0.5 * (cyl["zlo"] + cyl["zhi"]), cyl["zhi"] + 2 * cyl["radius"]
     r = 4 * cyl["radius"]
-    mat = plan["materials"]
     steps = 20000
     domain = [x - r, x + r, y - r, y + r, cyl["zlo"] - r, z_die + r]
-    output = run_small_deck(
+    # an AM particle in the tube, a BC particle (other mass) above the die exit
+    tube, die = two_free_particles(
         tmp_path,
         plan,
         domain,
-        [
-            # an AM particle in the tube, a BC particle (other mass) above the die exit
-            f"create_atoms 1 single {x} {y} {z_tube} units box",
-            f"create_atoms 2 single {x} {y} {z_die} units box",
-            f"set atom 1 diameter {mat['diameter']['AM']} density {mat['density']['AM']}",
-            f"set atom 2 diameter {mat['diameter']['BC']} density {mat['density']['BC']}",
-            *deck.filament_support_lines(plan["filament_support"]),
-            "fix integrate all nve/sphere",
-            "variable z_tube equal z[1]",
-            "variable z_die equal z[2]",
-            f"run {steps}",
-            'print "heights ${z_tube} ${z_die}"',
-        ],
+        [(x, y, z_tube), (x, y, z_die)],
+        deck.filament_support_lines(plan["filament_support"]),
+        steps,
+        "z",
     )
-    line = next(ln for ln in output.splitlines() if ln.startswith("heights "))
-    tube, die = (float(v) for v in line.split()[1:])
     t = steps * plan["dt"]
     fall = 0.5 * plan["gravity"] * t**2
     assert tube == pytest.approx(z_tube, abs=1e-6 * fall)
