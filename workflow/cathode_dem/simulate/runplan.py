@@ -166,32 +166,8 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
 
     block_top = max(f["block"][5] for f in feed.values())
     lid_z = feed_layer.lid_height(feed_cfg, block_top, geometry)
-    bc_bc = materials.pull_off_force(
-        sim.cohesion_energy_density[("BC", "BC")],
-        materials.effective_modulus(
-            sim.youngs_modulus["BC"],
-            sim.poisson_ratio["BC"],
-            sim.youngs_modulus["BC"],
-            sim.poisson_ratio["BC"],
-        ),
-        materials.reduced_radius(0.5 * sim.diameter["BC"], 0.5 * sim.diameter["BC"]),
-    )
-    solid_density = sum(volume_share[t] * sim.density[t] for t in PARTICLE_TYPES)
-    crammer = feed_layer.crammer(
-        feed_cfg.get("crammer_pressure_over_strength"),
-        feed_layer.rumpf_strength(
-            feed_cfg["packing_fraction"],
-            config["cohesion_criterion"]["coordination_number"],
-            bc_bc,
-            sim.diameter["BC"],
-        ),
-        [
-            *geometry["box"][:4],
-            geometry["scaled"]["z_throat_bottom"],
-            block_top if lid_z is None else lid_z,
-        ],
-        solid_density * feed_cfg["packing_fraction"],
-    )
+    layer_top = block_top if lid_z is None else lid_z
+    crammer = feed_crammer(config, sim, geometry, layer_top, volume_share)
     contact = config["contact"]
     plan = {
         "study": study["name"],
@@ -232,9 +208,7 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "feed_inlet_base": feed_cfg["inlet_base"],
         "feed_lid_z": lid_z,
         "feed_crammer": crammer,
-        "feed_layer_volume": feed_layer.layer_volume(
-            feed_cfg["mode"], geometry, block_top if lid_z is None else lid_z
-        ),
+        "feed_layer_volume": feed_layer.layer_volume(feed_cfg["mode"], geometry, layer_top),
         "filament_volume": geometry["volumes"]["filament_volume"],
         # the modelled free volume (barrel and die less the screws) lies between these planes
         "fill_region": {
@@ -293,6 +267,38 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     }
     plan["reductions"]["initial_state"] = initial_state_record(plan["prefill"])
     return plan
+
+
+def feed_crammer(
+    config: dict,
+    sim: materials.SimulatedMaterials,
+    geometry: dict,
+    layer_top: float,
+    volume_share: dict[str, float],
+) -> dict | None:
+    """The crammer of ``feed.crammer_pressure_over_strength`` (``feed_layer.crammer``) on
+    the layer from the cut plane to ``layer_top``: the paste's Rumpf strength from the
+    BC-BC pull-off force at the preset's reduction, at the feed's packing."""
+    feed_cfg = config["feed"]
+    bc_e, bc_nu, bc_r = sim.youngs_modulus["BC"], sim.poisson_ratio["BC"], sim.diameter["BC"] / 2
+    pull_off = materials.pull_off_force(
+        sim.cohesion_energy_density[("BC", "BC")],
+        materials.effective_modulus(bc_e, bc_nu, bc_e, bc_nu),
+        materials.reduced_radius(bc_r, bc_r),
+    )
+    strength = feed_layer.rumpf_strength(
+        feed_cfg["packing_fraction"],
+        config["cohesion_criterion"]["coordination_number"],
+        pull_off,
+        sim.diameter["BC"],
+    )
+    solid_density = sum(volume_share[t] * sim.density[t] for t in PARTICLE_TYPES)
+    return feed_layer.crammer(
+        feed_cfg.get("crammer_pressure_over_strength"),
+        strength,
+        [*geometry["box"][:4], geometry["scaled"]["z_throat_bottom"], layer_top],
+        solid_density * feed_cfg["packing_fraction"],
+    )
 
 
 def filament_support(kind: str, geometry: dict, gravity: float, margin: float) -> dict:
