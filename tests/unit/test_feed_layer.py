@@ -95,9 +95,3 @@ def test_crammer_presses_a_full_layer_at_its_pressure():
     assert out["acceleration"] * 1100.0 * 0.6e-4 == pytest.approx(out["pressure"])
     assert out["block"] == layer
     assert feed_layer.crammer(None, 0.5, layer, 1100.0) is None
-
-
-def test_rumpf_strength_loads_every_contact_of_a_cross_section():
-    assert feed_layer.rumpf_strength(0.5, 3.0, 1e-9, 5e-6) == pytest.approx(
-        0.5 * 3.0 * 1e-9 / (math.pi * 25e-12)
-    )

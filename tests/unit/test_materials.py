@@ -149,3 +149,9 @@ def test_a_cap_above_the_contrast_overrides_nothing(reduced_materials):
     loose = reduced_materials(stiffness_divisor=1e6, stiffness_contrast_cap=1000)
     assert loose.overridden_inputs == ()
     assert loose.youngs_modulus == reduced_materials(stiffness_divisor=1e6).youngs_modulus
+
+
+def test_rumpf_strength_loads_every_contact_of_a_cross_section():
+    assert materials.rumpf_strength(0.5, 3.0, 1e-9, 5e-6) == pytest.approx(
+        0.5 * 3.0 * 1e-9 / (math.pi * 25e-12)
+    )

@@ -17,7 +17,6 @@ smallest BC-BC CED that meets the criterion.
 
 from __future__ import annotations
 
-import math
 import sys
 from pathlib import Path
 
@@ -61,9 +60,11 @@ def strength_over_weight(config: dict, ced_bc_bc: float) -> float:
     crit = config["cohesion_criterion"]
     e_star, r_star = _study_pair(config, "BC", "BC")
     pull_off = materials.pull_off_force(ced_bc_bc, e_star, r_star)
-    d = config["materials"]["BC"]["diameter"]
-    weight = math.pi * d**2 * particle_density(config) * config["simulation"]["gravity"]
-    return crit["coordination_number"] * pull_off / (weight * crit["hanging_length"])
+    strength = materials.rumpf_strength(
+        1.0, crit["coordination_number"], pull_off, config["materials"]["BC"]["diameter"]
+    )
+    weight = particle_density(config) * config["simulation"]["gravity"] * crit["hanging_length"]
+    return strength / weight
 
 
 def required_ced(config: dict) -> float:

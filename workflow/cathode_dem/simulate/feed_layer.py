@@ -135,13 +135,6 @@ def layer_volume(mode: str, geometry: dict, top: float) -> float:
     return max(0.0, volumes["throat_area"] * height - cones)
 
 
-def rumpf_strength(
-    solid_fraction: float, coordination: float, pull_off: float, diameter: float
-) -> float:
-    """Rumpf's tensile strength of a packing: phi Z F_po / (pi d^2) (Pa)."""
-    return solid_fraction * coordination * pull_off / (math.pi * diameter**2)
-
-
 def crammer(
     pressure_over_strength: float | None,
     strength: float,

@@ -252,6 +252,13 @@ def pull_off_force(ced: float, e_star: float, r_star: float) -> float:
     return 2.0 * math.pi**3 / 3.0 * r_star**2 * ced**3 / e_star**2
 
 
+def rumpf_strength(
+    solid_fraction: float, coordination: float, pull_off: float, diameter: float
+) -> float:
+    """Rumpf's tensile strength of a packing: phi Z F_po / (pi d^2) (Pa)."""
+    return solid_fraction * coordination * pull_off / (math.pi * diameter**2)
+
+
 def impact_overlap(density: float, radius: float, e_star: float, velocity: float) -> float:
     """Peak Hertz overlap over reduced radius of two equal spheres meeting at ``velocity``."""
     r_star = radius / 2.0

@@ -280,13 +280,13 @@ def feed_crammer(
     the layer from the cut plane to ``layer_top``: the paste's Rumpf strength from the
     BC-BC pull-off force at the preset's reduction, at the feed's packing."""
     feed_cfg = config["feed"]
-    bc_e, bc_nu, bc_r = sim.youngs_modulus["BC"], sim.poisson_ratio["BC"], sim.diameter["BC"] / 2
+    bc_r = sim.radius["BC"]
     pull_off = materials.pull_off_force(
         sim.cohesion_energy_density[("BC", "BC")],
-        materials.effective_modulus(bc_e, bc_nu, bc_e, bc_nu),
+        sim.e_star("BC", "BC"),
         materials.reduced_radius(bc_r, bc_r),
     )
-    strength = feed_layer.rumpf_strength(
+    strength = materials.rumpf_strength(
         feed_cfg["packing_fraction"],
         config["cohesion_criterion"]["coordination_number"],
         pull_off,
