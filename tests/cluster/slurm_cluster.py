@@ -205,6 +205,9 @@ class SlurmCluster:
         self.cpus = os.cpu_count() or 1
         self.mem_mb = _mem_total_mb()
         user = "slurm" if _run(["id", "-u", "slurm"]).returncode == 0 else "root"
+        for sub in ("ctld", "d"):
+            # a fresh cluster every time: a killed run's queue would be recovered and requeued
+            shutil.rmtree(self.base / sub, ignore_errors=True)
         for sub in ("ctld", "d", "run", "log"):
             (self.base / sub).mkdir(parents=True, exist_ok=True)
             shutil.chown(self.base / sub, user, user)
