@@ -189,7 +189,9 @@ geometry:
 feed:
   # flood: the feeders offer flood_factor times what the screws can take as a packed
   # plug (runplan.conveying_capacity), so the throat stays full and the screws take
-  # what they convey; metered: a packed free volume arrives in fill_time seconds.
+  # what they convey; below 1 the screws are starve-fed at that share of their
+  # capacity, at the formulation's ratio (docs/model.md, "A starve feed"); metered: a
+  # packed free volume arrives in fill_time seconds.
   mode: flood
   flood_factor: 1.0
   # Insertion blocks reach this many AM diameters above their base (inlet_base): the

@@ -245,7 +245,7 @@ properties:
                prefill, inlet_base]
     properties:
       mode: {type: string, enum: [flood, metered]}
-      flood_factor: {type: number, minimum: 0.1, maximum: 10}
+      flood_factor: {type: number, exclusiveMinimum: 0, maximum: 10}
       inlet_height_am_diameters: {type: number, minimum: 1}
       inlet_base:
         enum: [above_screws, cut_plane]

@@ -58,6 +58,10 @@ CONFIG_MISTAKES = {
         _set("contact.restitution.AM-AM", 1.5),
         ["contact.restitution.AM-AM = 1.5", "must be in (0.05, 1]"],
     ),
+    "feed that offers nothing": (
+        _set("feed.flood_factor", 0),
+        ["feed.flood_factor = 0", "must be > 0"],
+    ),
     "negative CED": (
         _set("cohesion.low.BC-BC", -5.0),
         ["cohesion.low.BC-BC = -5.0", "must be in [0, 1e+08]"],

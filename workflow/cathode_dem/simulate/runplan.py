@@ -453,10 +453,12 @@ def conveying_capacity(scaled: dict, rpm: float) -> float:
 def feed_solid_rate(feed_cfg: dict, free_volume: float, capacity: float) -> float:
     """Solid volume per second the feeders offer.
 
-    ``flood``: ``flood_factor`` times what the screws can take as a packed plug, so
-    the throat stays full and the screws take what they convey (surplus finds no room
-    in the inlet blocks and is not inserted). ``metered``: a packed volume equal to
-    the free volume arrives in ``fill_time`` (one pass into an empty extruder).
+    ``flood``: ``flood_factor`` times what the screws can take as a packed plug; at
+    1 or more the throat stays full and the screws take what they convey (surplus
+    finds no room in the inlet blocks and is not inserted), below 1 the screws are
+    starve-fed at that share of their capacity, as gravimetric feeders run a twin-screw
+    extruder. ``metered``: a packed volume equal to the free volume arrives in
+    ``fill_time`` (one pass into an empty extruder).
     """
     if feed_cfg["mode"] == "flood":
         return feed_cfg["flood_factor"] * feed_cfg["packing_fraction"] * capacity
