@@ -1,0 +1,89 @@
+"""Where a case's feed goes: the particles above the cut plane, in barrel and die, in the tube.
+
+Reads a case's work folder (its segment dumps and ``progress.json``, finished or still
+running) and prints a Markdown table for docs/model.md, per block of segments: the
+particles fed and the particles out (``progress.json``), the change of the particles
+in the feed layer above the screws' cut plane, in barrel and die (cut plane to outlet)
+and in the filament tube (below the outlet), and how many particles crossed the cut
+plane downwards and upwards between the block's first and last dump (by particle id;
+a particle that crosses twice counts once). A fed particle that does not reach the
+screws stays in the layer, and paste the screws push back out of their channels
+crosses the cut plane upwards.
+
+    python bench/feed_balance.py results/default/sim/C [--every 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "workflow"))
+
+from cathode_dem.simulate import runplan, snapshots  # noqa: E402
+
+ZONES = ("layer", "barrel and die", "tube")
+
+
+def zone_of(z: np.ndarray, z_cut: float, z_outlet: float) -> np.ndarray:
+    """0 above the cut plane, 1 between it and the outlet, 2 below the outlet."""
+    return np.where(z > z_cut, 0, np.where(z >= z_outlet, 1, 2))
+
+
+def zone_counts(dump: dict, z_cut: float, z_outlet: float) -> list[int]:
+    zone = zone_of(dump["x"][:, 2], z_cut, z_outlet)
+    return [int((zone == k).sum()) for k in range(len(ZONES))]
+
+
+def crossings(before: dict, after: dict, z_cut: float) -> tuple[int, int]:
+    """Particles present in both dumps that went from above to below z_cut, and back."""
+    common, ia, ib = np.intersect1d(before["id"], after["id"], return_indices=True)
+    z0, z1 = before["x"][ia, 2], after["x"][ib, 2]
+    return int(((z0 > z_cut) & (z1 <= z_cut)).sum()), int(((z0 <= z_cut) & (z1 > z_cut)).sum())
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("case_dir", type=Path, help="results/<study>/sim/<case>")
+    parser.add_argument("--every", type=int, default=5, help="segments per row")
+    args = parser.parse_args(argv)
+
+    plan = json.loads((args.case_dir / "plan.json").read_text())
+    work = args.case_dir / "work"
+    segments = json.loads((work / "progress.json").read_text())["segments"]
+    geometry = json.loads((args.case_dir.parents[1] / "geometry" / "geometry.json").read_text())
+    z_cut, z_outlet = geometry["scaled"]["z_throat_bottom"], geometry["scaled"]["z_outlet"]
+    print(f"{args.case_dir}: {len(segments)} segments; cut plane at {z_cut * 1e6:.1f} um\n")
+    print(
+        "| revolutions | fed (AM, BC) | out | change: layer | barrel and die | tube "
+        "| cut plane crossed down, up | at the end: layer, barrel and die, tube |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    previous = None
+    for start in range(0, len(segments), args.every):
+        block = segments[start : start + args.every]
+        dump = snapshots.read_dump(work / block[-1]["dump"])
+        counts = zone_counts(dump, z_cut, z_outlet)
+        if previous is not None:
+            fed = [sum(s["count_in"][t] for s in block) for t in ("AM", "BC")]
+            out = sum(sum(s["count_out"].values()) for s in block)
+            change = [c - p for c, p in zip(counts, previous["counts"], strict=True)]
+            down, up = crossings(previous["dump"], dump, z_cut)
+            rev0 = runplan.revolutions(plan, block[0]["step_start"])
+            rev1 = runplan.revolutions(plan, block[-1]["step_end"])
+            print(
+                f"| {rev0:.1f}-{rev1:.1f} | {fed[0]}, {fed[1]} | {out} | "
+                + " | ".join(f"{c:+d}" for c in change)
+                + f" | {down}, {up} | {', '.join(str(c) for c in counts)} |"
+            )
+        previous = {"dump": dump, "counts": counts}
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
