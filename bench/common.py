@@ -103,3 +103,13 @@ def write_result(path: Path, name: str, title: str, setup: dict, rows: list[dict
     result = {"name": name, "title": title, "measured": measured, "setup": setup, "rows": rows}
     tmp.write_text(json.dumps(result, indent=1))
     tmp.replace(path)
+
+
+def case_records(case_dir: Path) -> tuple[dict, Path, list[dict], dict]:
+    """A case's plan, work folder, segment records (``progress.json``) and its study's
+    geometry, for the scripts that read a finished or running case."""
+    plan = json.loads((case_dir / "plan.json").read_text())
+    work = case_dir / "work"
+    segments = json.loads((work / "progress.json").read_text())["segments"]
+    geometry = json.loads((case_dir.parents[1] / "geometry" / "geometry.json").read_text())
+    return plan, work, segments, geometry

@@ -16,7 +16,6 @@ crosses the cut plane upwards.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -26,6 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow"))
 
 from cathode_dem.simulate import runplan, snapshots  # noqa: E402
+from common import case_records  # noqa: E402
 
 ZONES = ("layer", "barrel and die", "tube")
 
@@ -53,10 +53,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--every", type=int, default=5, help="segments per row")
     args = parser.parse_args(argv)
 
-    plan = json.loads((args.case_dir / "plan.json").read_text())
-    work = args.case_dir / "work"
-    segments = json.loads((work / "progress.json").read_text())["segments"]
-    geometry = json.loads((args.case_dir.parents[1] / "geometry" / "geometry.json").read_text())
+    plan, work, segments, geometry = case_records(args.case_dir)
     z_cut, z_outlet = geometry["scaled"]["z_throat_bottom"], geometry["scaled"]["z_outlet"]
     print(f"{args.case_dir}: {len(segments)} segments; cut plane at {z_cut * 1e6:.1f} um\n")
     print(

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import copy
-import json
 import sys
 from pathlib import Path
 
@@ -32,6 +31,7 @@ sys.path.insert(0, str(ROOT / "workflow"))
 
 from cathode_dem.section import filament  # noqa: E402
 from cathode_dem.simulate import runplan, snapshots, steady_state  # noqa: E402
+from common import case_records  # noqa: E402
 
 
 def axial_profile(dump: dict, cylinder: dict, margin: float, bins: int) -> dict:
@@ -82,10 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--every", type=int, default=1, help="profile every k-th segment")
     args = parser.parse_args(argv)
 
-    plan = json.loads((args.case_dir / "plan.json").read_text())
-    work = args.case_dir / "work"
-    segments = json.loads((work / "progress.json").read_text())["segments"]
-    geometry = json.loads((args.case_dir.parents[1] / "geometry" / "geometry.json").read_text())
+    plan, work, segments, geometry = case_records(args.case_dir)
     config_margin = 1.0 * plan["materials"]["diameter"]["AM"]  # section.end_margin_diameters
     cylinder = geometry["filament"]
     print(f"{args.case_dir}: {len(segments)} segments\n")
