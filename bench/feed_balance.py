@@ -5,8 +5,9 @@ running) and prints a Markdown table for docs/model.md, per block of segments: t
 particles fed and the particles out (``progress.json``), the change of the particles
 in the feed layer above the screws' cut plane, in barrel and die (cut plane to outlet)
 and in the filament tube (below the outlet), and how many particles crossed the cut
-plane downwards and upwards between the block's first and last dump (by particle id;
-a particle that crosses twice counts once). A fed particle that does not reach the
+plane downwards and upwards between the previous block's last dump and this block's
+(by particle id; a particle that crosses twice counts once). The first block is the
+reference the others are counted from. A fed particle that does not reach the
 screws stays in the layer, and paste the screws push back out of their channels
 crosses the cut plane upwards.
 
@@ -42,7 +43,7 @@ def zone_counts(dump: dict, z_cut: float, z_outlet: float) -> list[int]:
 
 def crossings(before: dict, after: dict, z_cut: float) -> tuple[int, int]:
     """Particles present in both dumps that went from above to below z_cut, and back."""
-    common, ia, ib = np.intersect1d(before["id"], after["id"], return_indices=True)
+    _, ia, ib = np.intersect1d(before["id"], after["id"], return_indices=True)
     z0, z1 = before["x"][ia, 2], after["x"][ib, 2]
     return int(((z0 > z_cut) & (z1 <= z_cut)).sum()), int(((z0 <= z_cut) & (z1 > z_cut)).sum())
 
