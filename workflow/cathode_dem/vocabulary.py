@@ -7,7 +7,8 @@ case table and the figures the study produces.
 
 from __future__ import annotations
 
-#: The two powders: active material (NMC) and binder-carbon (PTFE + carbon black).
+#: The two powders: active material (LiFePO4 agglomerates) and binder-carbon
+#: (polypropylene + carbon nanofibres).
 PARTICLE_TYPES = ("AM", "BC")
 #: Every material with contact properties, in the order of the deck's per-type matrices.
 MATERIAL_TYPES = (*PARTICLE_TYPES, "wall")

@@ -353,11 +353,18 @@ def criteria(metrics: dict) -> dict:
     return out
 
 
+def last_quarter_mean(thermo: list[dict], first_step: float, column: str) -> float | None:
+    """Mean of a thermo ``column`` over the last quarter of the rows after ``first_step``."""
+    rows = [r for r in thermo if r["Step"] > first_step and column in r]
+    if not rows:
+        return None
+    return float(np.mean([r[column] for r in rows[-max(1, len(rows) // 4) :]]))
+
+
 def piston_pressure(thermo: list[dict], first_step: float, area: float, ced: float) -> dict:
     """Mean piston pressure over the last quarter of the stroke; absolute and over CED (BC-BC)."""
-    rows = [r for r in thermo if r["Step"] > first_step and "fz" in r]
-    if not rows:
+    force = last_quarter_mean(thermo, first_step, "fz")
+    if force is None:
         return {"pressure": None, "over_ced_bc_bc": None}
-    last = rows[-max(1, len(rows) // 4) :]
-    pressure = float(np.mean([r["fz"] for r in last])) / area
+    pressure = force / area
     return {"pressure": pressure, "over_ced_bc_bc": pressure / ced if ced else None}

@@ -20,6 +20,7 @@ from cathode_dem.invariance.analysis import (
     MIN_SOLID_FRACTION,
     analyse,
     criteria,
+    last_quarter_mean,
     piston_pressure,
 )
 from cathode_dem.invariance.configuration import (
@@ -73,9 +74,11 @@ def run_one(
     progress: Progress = progress_to_stderr,
     timeout: float | None = None,
     seed: int = 0,
+    stressed: tuple[str, ...] = (),
 ) -> dict:
     """Stage 3 for one preset: read the plug, relax, push, analyse the last state
-    (``seed``: the plug's, for the analysis's Monte-Carlo points)."""
+    (``seed``: the plug's, for the analysis's Monte-Carlo points; ``stressed``: static
+    meshes whose axial force is averaged like the piston's, in ``wall_forces``)."""
     die = protocol.die
     workdir = fresh_run_folder(workdir)
     z_piston = plug["z_piston"]
@@ -105,6 +108,7 @@ def run_one(
             [("relaxation", sched["relax_steps"], 0.0), ("stroke", sched["drive_steps"], -speed)],
             sched["thermo_every"],
             ("stroke", sched["dump_every"]),
+            stressed,
         )
     )
     total = sched["relax_steps"] + sched["drive_steps"]
@@ -146,6 +150,10 @@ def run_one(
             "particles_in_filament": int((relaxed["x"][:, 2] < 0).sum()),
         },
         "piston": piston_pressure(result["thermo"], sched["relax_steps"], area, ced),
+        "wall_forces": {
+            name: last_quarter_mean(result["thermo"], sched["relax_steps"], f"fz_{name}")
+            for name in stressed
+        },
         "metrics": metrics,
         "criteria": criteria(metrics),
         "liggghts_warnings": result["warnings"],

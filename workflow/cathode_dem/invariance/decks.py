@@ -65,11 +65,12 @@ def _head(settings: dict, start: str) -> list[str]:
     ]
 
 
-def _walls(names: list[str]) -> list[str]:
-    """Static meshes, the piston (with its force), and the one mesh wall fix listing all."""
+def _walls(names: list[str], stressed: tuple[str, ...] = ()) -> list[str]:
+    """Static meshes, the piston (with its force), and the one mesh wall fix listing all;
+    the static meshes in ``stressed`` also sum the force the particles put on them."""
     lines = [
-        f"fix {name} all mesh/surface file meshes/{name}.stl type {WALL_TYPE} "
-        "curvature_tolerant yes"
+        f"fix {name} all mesh/surface{'/stress' if name in stressed else ''} "
+        f"file meshes/{name}.stl type {WALL_TYPE} curvature_tolerant yes"
         for name in names
         if name != "piston"
     ]
@@ -79,7 +80,11 @@ def _walls(names: list[str]) -> list[str]:
     ]
 
 
-def _thermo(every: int, settings: dict) -> list[str]:
+def _thermo(every: int, settings: dict, stressed: tuple[str, ...] = ()) -> list[str]:
+    """Integrator, time-step check and thermo output: counts, the piston's axial force
+    (``fz``) and each stressed mesh's (``fz_<mesh>``)."""
+    forces = [f"variable fz_{name} equal f_{name}[3]" for name in stressed]
+    columns = "".join(f" v_fz_{name}" for name in stressed)
     return [
         "fix integrate all nve/sphere",
         f"fix ts all check/timestep/gran {every} "
@@ -89,7 +94,8 @@ def _thermo(every: int, settings: dict) -> list[str]:
         "variable n_am equal count(am)",
         "variable n_bc equal count(bc)",
         "variable fz equal f_piston[3]",
-        "thermo_style custom step time atoms ke v_n_am v_n_bc v_fz f_ts[1] f_ts[3] cpu",
+        *forces,
+        f"thermo_style custom step time atoms ke v_n_am v_n_bc v_fz{columns} f_ts[1] f_ts[3] cpu",
         f"thermo {every}",
         "thermo_modify lost ignore norm no flush yes",
     ]
@@ -143,14 +149,16 @@ def render_motion_deck(
     phases: list[tuple[str, int, float]],
     thermo_every: int,
     frames: tuple[str, int] | None = None,
+    stressed: tuple[str, ...] = (),
 ) -> str:
     """Read ``plug.data`` and run ``phases``: ``(name, steps, piston velocity)`` in turn
     (velocity 0: piston at rest), each ending with ``dumps/<name>.dump``; the last state
     is also ``dumps/final.dump``. ``frames = (name, every)`` dumps
-    ``dumps/frame_<step>.dump`` during that phase."""
+    ``dumps/frame_<step>.dump`` during that phase; the static meshes in ``stressed``
+    report their axial force."""
     lines = _head(settings, "read_data plug.data")
-    lines += _walls(layout["meshes"])
-    lines += _thermo(thermo_every, settings)
+    lines += _walls(layout["meshes"], stressed)
+    lines += _thermo(thermo_every, settings, stressed)
     for name, steps, velocity in phases:
         lines.append(f"# {name}")
         if velocity:

@@ -1,0 +1,84 @@
+"""bench/die_curve.py: the extruder's die as an equivalent cone, and the curve on real LIGGGHTS."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from cathode_dem.geometry.build import build_geometry
+from cathode_dem.geometry.lab import load_lab_parameters
+
+from tests.conftest import load_config, read_stl
+
+ROOT = Path(__file__).resolve().parents[2]
+SPEC = importlib.util.spec_from_file_location("die_curve", ROOT / "bench" / "die_curve.py")
+die_curve = importlib.util.module_from_spec(SPEC)
+SPEC.loader.exec_module(die_curve)
+
+
+def test_extruder_die_has_the_die_meshs_entry_area_length_and_outlet(tmp_path: Path) -> None:
+    config = load_config()
+    geo = config["geometry"]
+    build_geometry(
+        load_lab_parameters(ROOT / geo["lab_parameters"]),
+        geo["outlet_diameter"],
+        geo["keep_length_fraction"],
+        geo["filament_length_diameters"],
+        geo["resolution"],
+        geo["min_clearance"],
+        tmp_path,
+        clearance_angle_step_deg=30.0,
+    )
+    vertices = read_stl(tmp_path / "die.stl").vertices
+    top = vertices[np.isclose(vertices[:, 2], vertices[:, 2].max())]
+    angle = np.arctan2(top[:, 1], top[:, 0])
+    ring = top[np.argsort(angle)]
+    x, y = ring[:, 0], ring[:, 1]
+    area = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    die = die_curve.extruder_die(config, ROOT)
+    # the mesh's top ring is a polygon inscribed in the two lobes (a few % less area)
+    assert math.pi * die.r_barrel**2 == pytest.approx(area, rel=0.05)
+    assert die.cone_height == pytest.approx(vertices[:, 2].max(), rel=1e-6)
+    assert die.outlet_diameter == geo["outlet_diameter"]
+
+
+@pytest.mark.skipif(shutil.which("liggghts") is None, reason="needs LIGGGHTS")
+def test_the_die_passes_less_when_pushed_slower(tmp_path: Path) -> None:
+    out = tmp_path / "curve.json"
+    cmd = [
+        sys.executable,
+        str(ROOT / "bench" / "die_curve.py"),
+        "--protocol",
+        "test",
+        "--speed",
+        "1",
+        "--speed",
+        "0.5",
+        "--speed",
+        "1e-3",
+        "--max-steps",
+        "2e4",
+        "--out",
+        str(out),
+        "--workdir",
+        str(tmp_path / "work"),
+    ]
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "| stiffness divisor |" in proc.stdout
+    fast, slow, skipped = json.loads(out.read_text())["points"]
+    assert "--max-steps" in skipped["skipped"]
+    for point in (fast, slow):
+        assert point["die_mass_flow"]["frames"] >= 5
+        assert point["die_mass_flow"]["value"] > 0
+        assert point["piston_pressure"] > 0
+        assert point["cone_stress"] > 0
+    # the piston displaces half the volume per second: the die cannot pass as much
+    assert slow["die_mass_flow"]["value"] < 0.8 * fast["die_mass_flow"]["value"]
