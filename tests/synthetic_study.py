@@ -233,6 +233,7 @@ def simulate_case(
             fill_fraction=structure.fill_fraction(
                 snapshots.read_dump(work / dump), plan["fill_region"], plan["free_volume"]
             ),
+            die_axial_force=0.0,
         )
         segments.append(result.as_dict() | {"restart": "", "dump": dump, "log": ""})
     stationary, metrics = steady_state.filled_and_stationary(segments, plan)

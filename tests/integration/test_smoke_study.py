@@ -68,6 +68,12 @@ def test_run_record_is_complete_and_physical(smoke_study, case):
     assert cost["measured"]["wall_time"] == pytest.approx(run["wall_time"])
     assert cost["measured"]["particles"] == max(s["atoms"] for s in run["series"])
     assert cost["revolutions"] == pytest.approx(run["screw_revolutions"])
+    # the die's axial load per segment, and its stress over the die's projection
+    area = run["die_projected_area"]
+    assert 0 < area < 1e-6
+    for s in run["series"]:
+        assert math.isfinite(s["die_axial_force"])
+        assert s["die_axial_stress"] == pytest.approx(s["die_axial_force"] / area)
     ratio = cost["measured_over_predicted"]["wall_time"]
     assert ratio == pytest.approx(cost["measured"]["wall_time"] / cost["predicted"]["wall_time"])
     assert run["reductions"]["stiffness_divisor"] == 1e6
@@ -100,6 +106,19 @@ def test_properties_are_bounded(smoke_study, case):
     assert 0 <= d <= props["porosity"] + 1e-9  # D_eff/D0 cannot exceed the porosity
     if d > 0:
         assert props["tortuosity_factor"] >= 1 - 1e-6
+
+
+def test_the_die_reports_the_paste_that_reaches_it(smoke_study):
+    # the smoke preset's thin prefill plug hardly touches the die, but where paste reaches
+    # it, LIGGGHTS's mesh/surface/stress on the die reports the push down
+    forces = [
+        s["die_axial_force"]
+        for case in CASES
+        for s in json.loads((smoke_study / f"results/smoke/sim/{case}/run.json").read_text())[
+            "series"
+        ]
+    ]
+    assert max(forces) > 0
 
 
 def test_properties_table_lists_every_case(smoke_study):

@@ -269,6 +269,12 @@ def test_volumes_are_physical(built: tuple[dict, Path]) -> None:
     assert vol["screw_volume_in_throat"] == pytest.approx(2 * faceted * cone, rel=0.01)
     length = FILAMENT_DIAMETERS * TARGET
     assert vol["filament_volume"] == pytest.approx(math.pi * (TARGET / 2) ** 2 * length)
+    # the die's projection: two barrel lobes (at the screw tips, just above the die's
+    # top, so a little wider) less the outlet; the mesh's rings are inscribed polygons
+    r, c = s["barrel_diameter_tip"] / 2, s["centre_distance_tip"]
+    lens = 2 * r * r * math.acos(c / (2 * r)) - c / 2 * math.sqrt(4 * r * r - c * c)
+    lobes = 2 * math.pi * r * r - lens - math.pi * (TARGET / 2) ** 2
+    assert 0.85 * lobes < vol["die_projected_area"] < lobes
 
 
 def test_default_resolution_gives_a_few_thousand_triangles(built: tuple[dict, Path]) -> None:

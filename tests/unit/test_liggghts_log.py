@@ -26,6 +26,16 @@ def test_segment_thermo_takes_the_last_run_block():
     assert rows[1]["v_out_am"] == 1.5
 
 
+def test_segment_counters_average_the_die_force_after_the_first_row():
+    def row(step: int, die_fz: float) -> dict:
+        values = dict.fromkeys(THERMO_COLUMNS, 0.0)
+        return values | {"step": step, "atoms": 10.0, "v_die_fz": die_fz}
+
+    rows = [row(0, -100.0), row(10, -2.0), row(20, -4.0)]
+    # the paste pushes the die down (negative z force): a positive axial force
+    assert liggghts_log.segment_counters(rows)["die_axial_force"] == 3.0
+
+
 def test_liggghts_error_lines_are_collected():
     errors = liggghts_log.liggghts_errors(
         "x\nERROR: Lost atoms (foo.cpp:1)\n", "ERROR: Lost atoms (foo.cpp:1)"

@@ -162,10 +162,26 @@ def scaled_extruder(
             "filament_volume": math.pi * r_out**2 * filament_length,
             # the throat's horizontal section (m^2): where the flood feed's pile lies
             "throat_area": abs(volume("throat")) / d.p["throat_height"],
+            # the die's section where it starts less the outlet's (m^2): the area over
+            # which the die's axial force is an axial stress
+            "die_projected_area": die_projected_area(parsed["die"].vertices),
         },
         "triangles": triangles,
     }
     return Extruder(geometry, texts, parsed, (left, right))
+
+
+def die_projected_area(vertices: np.ndarray) -> float:
+    """Area of the die's top ring (a polygon star-shaped about the axis) less that of its
+    bottom ring, the outlet: the die's projection along the axis (m^2)."""
+
+    def ring_area(z: float) -> float:
+        ring = vertices[np.isclose(vertices[:, 2], z, rtol=0.0, atol=1e-12)]
+        ring = ring[np.argsort(np.arctan2(ring[:, 1], ring[:, 0]))]
+        x, y = ring[:, 0], ring[:, 1]
+        return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+    return ring_area(vertices[:, 2].max()) - ring_area(vertices[:, 2].min())
 
 
 def dimension_model(config: dict, root: Path = ROOT) -> dict:

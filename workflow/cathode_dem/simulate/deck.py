@@ -35,12 +35,16 @@ THERMO_COLUMNS = (
     "v_out_bc",
     "v_n_out_am",
     "v_n_out_bc",
+    "v_die_fz",
     "f_timestep_check[1]",
     "f_timestep_check[2]",
     "f_timestep_check[3]",
     "cpu",
 )
 SNAPSHOT_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "radius")
+#: The wall meshes that sum the force the particles put on them (``mesh/surface/stress``):
+#: the die, whose axial stress is what the screws deliver to it.
+STRESSED_MESHES = ("die",)
 
 
 def deck_number(value: float) -> str:
@@ -182,9 +186,9 @@ def render_deck(plan: dict) -> str:
     lines += physics_lines(plan)
     wall_type = ATOM_TYPES["wall"]
     for name in plan["wall_meshes"]:
+        style = "mesh/surface/stress" if name in STRESSED_MESHES else "mesh/surface"
         lines.append(
-            f"fix {name} all mesh/surface file meshes/{name}.stl type {wall_type} "
-            "curvature_tolerant yes"
+            f"fix {name} all {style} file meshes/{name}.stl type {wall_type} curvature_tolerant yes"
         )
     lines.append(
         f"fix walls all wall/gran {PAIR_STYLE} mesh n_meshes {len(plan['wall_meshes'])} "
@@ -267,6 +271,7 @@ def render_deck(plan: dict) -> str:
         "variable n_out_bc equal f_out_bc[6]",
         "variable n_am equal count(am)",
         "variable n_bc equal count(bc)",
+        "variable die_fz equal f_die[3]",
         f"fix timestep_check all check/timestep/gran {plan['thermo_every']} "
         f"{deck_number(plan['rayleigh_fraction'] * 1.0001)} 1.0",
         "thermo_style custom " + " ".join(THERMO_COLUMNS),

@@ -95,7 +95,8 @@ def segment_counters(rows: list[dict[str, float]]) -> dict:
     Steps, particles inside at the end, and what was fed, prefilled and left
     through the outlet during the segment (the differences of the cumulative
     columns between the first and last row), particle-steps (trapezoid over the
-    two rows) and LIGGGHTS's time-step check over the rows after the first.
+    two rows), the mean axial force the particles push the die down with (N) and
+    LIGGGHTS's time-step check, both over the rows after the first.
     """
     first, last = rows[0], rows[-1]
 
@@ -115,6 +116,7 @@ def segment_counters(rows: list[dict[str, float]]) -> dict:
         "mass_out": {"AM": delta("v_out_am"), "BC": delta("v_out_bc")},
         "count_out": {"AM": int(delta("v_n_out_am")), "BC": int(delta("v_n_out_bc"))},
         "particle_steps": steps * 0.5 * (first["atoms"] + last["atoms"]),
+        "die_axial_force": -sum(r["v_die_fz"] for r in rows[1:]) / (len(rows) - 1),
         "timestep_check": _timestep_check(rows[1:]),
     }
 

@@ -21,6 +21,15 @@ from cathode_dem.simulate import liggghts_log, materials, runplan, snapshots, st
 from cathode_dem.vocabulary import PARTICLE_TYPES
 
 
+def die_load(segment: dict, area: float | None) -> dict:
+    """A segment's mean axial force on the die (N) and, with the die's projected area,
+    its axial stress (Pa): what the screws deliver to the die. None where not recorded
+    (a segment run before the die reported its force)."""
+    force = segment.get("die_axial_force")
+    stress = force / area if force is not None and area else None
+    return {"die_axial_force": force, "die_axial_stress": stress}
+
+
 def totals(segments: list[dict]) -> dict:
     """Cumulative particle counts and masses over segments."""
     fed = {t: sum(s["count_in"][t] for s in segments) for t in PARTICLE_TYPES}
@@ -210,6 +219,7 @@ def write_case_outputs(
         "cost": predicted_and_measured(plan, segs),
         "reductions": reductions,
         "software": software_versions(workdir),
+        "die_projected_area": plan["die_projected_area"],
         "series": [
             {
                 k: s[k]
@@ -227,6 +237,7 @@ def write_case_outputs(
                     "fill_fraction",
                 )
             }
+            | die_load(s, plan["die_projected_area"])
             for s in segs
         ],
         "units": {"time": "s", "mass": "kg", "flow": "kg/s", "length": "m"},

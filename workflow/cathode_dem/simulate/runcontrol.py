@@ -82,6 +82,7 @@ class SegmentResult:
     feed: dict
     timestep_check: dict
     fill_fraction: float
+    die_axial_force: float
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -400,10 +401,11 @@ class CaseRun:
         left = seconds_left(segs, self.plan)
         flow = metrics.get("outlet_mass_flow")
         flow_text = f"{flow:.3e} kg/s" if flow is not None else "n/a (window not full)"
+        die = outputs.die_load(last, self.plan["die_projected_area"])["die_axial_stress"]
         log.info(
             "segment %d/%d  t=%.4g s  %.2f rev  step %d  particles inside %d  fill %.3f  "
-            "outlet flow %s  %.3g particle-steps/s  ~%s more to the %g-revolution limit at "
-            "this particle count and rate",
+            "outlet flow %s  die stress %s  %.3g particle-steps/s  ~%s more to the "
+            "%g-revolution limit at this particle count and rate",
             last["index"] + 1,
             self.plan["max_segments"],
             runplan.simulated_time(self.plan, last["step_end"]),
@@ -412,6 +414,7 @@ class CaseRun:
             last["atoms"],
             last["fill_fraction"],
             flow_text,
+            "n/a" if die is None else f"{die:.3g} Pa",
             left["rate"],
             _duration(left["seconds"]),
             self.plan["max_revolutions"],

@@ -205,6 +205,8 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "max_revolutions": sim_cfg["max_revolutions"],
         "feed_packing_fraction": feed_cfg["packing_fraction"],
         "free_volume": geometry["volumes"]["free_volume"],
+        # None for a geometry.json written before the die's area was recorded
+        "die_projected_area": geometry["volumes"].get("die_projected_area"),
         "feed_inlet_base": feed_cfg["inlet_base"],
         "feed_lid_z": lid_z,
         "feed_crammer": crammer,
