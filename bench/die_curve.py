@@ -19,7 +19,8 @@ and the solid fraction of barrel and cone at the end.
         [--jobs 2] [--out results/invariance/die_curve_<die>_<cohesion>.json] [--workdir ...]
 
 A point whose relaxation and stroke would take more than ``--max-steps`` steps is
-listed as skipped. Progress goes to stderr, a Markdown table to stdout.
+listed as skipped. The JSON is rewritten as each point finishes (``complete`` false
+until the last). Progress goes to stderr, a Markdown table to stdout.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import math
 import shlex
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, replace
 from pathlib import Path
 
@@ -158,8 +159,9 @@ def markdown_table(result: dict) -> str:
     tip = result["tip_speed"]["value"]
     for p in result["points"]:
         speed = f"{1e3 * p['piston_speed']:.3g} ({p['piston_speed'] / tip:.3g})"
-        if p.get("skipped"):
-            rows.append(f"| {p['stiffness_divisor']:g} | {speed} | skipped: {p['skipped']} |")
+        if p.get("skipped") or p.get("pending"):
+            why = f"skipped: {p['skipped']}" if p.get("skipped") else "not measured (stopped)"
+            rows.append(f"| {p['stiffness_divisor']:g} | {speed} | {why} |")
             continue
         rows.append(
             f"| {p['stiffness_divisor']:g} | {speed} | {_number(p['die_mass_flow']['value'])} | "
@@ -242,7 +244,21 @@ def main(argv: list[str] | None = None) -> int:
         tip["value"],
         workdir / "plug",
     )
-    points, jobs = [], []
+    result = {
+        "measurement": "the die's flow curve: piston pressure against die mass flow",
+        "date": time.strftime("%Y-%m-%d %H:%M %Z"),
+        "command": command.strip(),
+        "die": args.die,
+        "die_half_angle_deg": protocol.die.half_angle_deg,
+        "cohesion": args.cohesion,
+        "cohesion_energy_density": configs["default"]["cohesion"][args.cohesion],
+        "protocol": asdict(protocol),
+        "tip_speed": tip,
+        "plug": plug,
+        "points": [],
+        "complete": False,
+    }
+    pending = {}
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         for divisor in divisors:
             settings = run_settings(
@@ -257,24 +273,15 @@ def main(argv: list[str] | None = None) -> int:
                     point["skipped"] = f"{steps} steps > --max-steps {args.max_steps:g}"
                 else:
                     folder = workdir / f"D{divisor:g}_v{fraction:g}"
-                    jobs.append(pool.submit(measure_point, settings, protocol, plug, speed, folder))
-                points.append(point)
-        done = iter([job.result() for job in jobs])
-        points = [p if p.get("skipped") else next(done) for p in points]
-    result = {
-        "measurement": "the die's flow curve: piston pressure against die mass flow",
-        "date": time.strftime("%Y-%m-%d %H:%M %Z"),
-        "command": command.strip(),
-        "die": args.die,
-        "die_half_angle_deg": protocol.die.half_angle_deg,
-        "cohesion": args.cohesion,
-        "cohesion_energy_density": configs["default"]["cohesion"][args.cohesion],
-        "protocol": asdict(protocol),
-        "tip_speed": tip,
-        "plug": plug,
-        "points": points,
-        "wall_time_s": time.monotonic() - started,
-    }
+                    job = pool.submit(measure_point, settings, protocol, plug, speed, folder)
+                    pending[job] = len(result["points"])
+                    point["pending"] = True
+                result["points"].append(point)
+        # each point is written as it finishes: a stopped run keeps what it measured
+        for job in as_completed(pending):
+            result["points"][pending[job]] = job.result()
+            write_json(out, result | {"wall_time_s": time.monotonic() - started})
+    result |= {"complete": True, "wall_time_s": time.monotonic() - started}
     write_json(out, result)
     print(markdown_table(result))
     print(f"[die_curve] written {out} ({result['wall_time_s']:.0f} s)", file=sys.stderr)

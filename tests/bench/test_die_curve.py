@@ -73,7 +73,9 @@ def test_the_die_passes_less_when_pushed_slower(tmp_path: Path) -> None:
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "| stiffness divisor |" in proc.stdout
-    fast, slow, skipped = json.loads(out.read_text())["points"]
+    result = json.loads(out.read_text())
+    assert result["complete"] is True
+    fast, slow, skipped = result["points"]
     assert "--max-steps" in skipped["skipped"]
     for point in (fast, slow):
         assert point["die_mass_flow"]["frames"] >= 5
