@@ -7,7 +7,7 @@ a piston at fractions of the case-C flight-tip speed. ``--die check``: the compa
 check's plug and die (``invariance.configuration``, compacted with the study's
 materials; a 100 um barrel, the last 50 um of the cone). ``--die extruder``: the
 extruder's own die as an axisymmetric cone of the same length and the same entry area
-(the barrel's two-lobe section at the screw tips), compacted with the default's
+(the die mesh's top section, two barrel lobes), compacted with the default's
 materials. Per divisor and speed: the piston pressure (last quarter of the stroke; Pa
 and over the BC-BC CED), the cone's axial force over its projected area (what was
 measured on the extruder's die, docs/model.md), the mass flow through the die exit
@@ -58,15 +58,15 @@ FRAMES = 20
 
 
 def extruder_die(config: dict, root: Path) -> Die:
-    """The extruder's die as an axisymmetric cone: its length and outlet, and an entry of
-    the area of the barrel's section at the screw tips (two lobes of the barrel diameter,
-    the centre distance apart; ``budget.dimension_model``)."""
-    scaled = budget.dimension_model(config, root)["scaled"]
-    r, c = 0.5 * scaled["barrel_diameter_tip"], scaled["centre_distance_tip"]
-    lens = 2.0 * r * r * math.acos(c / (2.0 * r)) - 0.5 * c * math.sqrt(4.0 * r * r - c * c)
-    area = 2.0 * math.pi * r * r - lens
+    """The extruder's die as an axisymmetric cone of its length and outlet, whose entry
+    has the area of the die mesh's top section (``die_projected_area`` of geometry.json
+    plus the outlet's; ``budget.dimension_model``)."""
+    geometry = budget.dimension_model(config, root)
+    scaled = geometry["scaled"]
+    r_out = 0.5 * scaled["outlet_diameter"]
+    entry = geometry["volumes"]["die_projected_area"] + math.pi * r_out**2
     return Die(
-        barrel_diameter=math.sqrt(4.0 * area / math.pi),
+        barrel_diameter=2.0 * math.sqrt(entry / math.pi),
         cone_height=scaled["die_length"],
         outlet_diameter=scaled["outlet_diameter"],
         filament_length=scaled["filament_length"],

@@ -38,15 +38,17 @@ def test_extruder_die_has_the_die_meshs_entry_area_length_and_outlet(tmp_path: P
     )
     vertices = read_stl(tmp_path / "die.stl").vertices
     top = vertices[np.isclose(vertices[:, 2], vertices[:, 2].max())]
-    angle = np.arctan2(top[:, 1], top[:, 0])
-    ring = top[np.argsort(angle)]
+    ring = top[np.argsort(np.arctan2(top[:, 1], top[:, 0]))]
     x, y = ring[:, 0], ring[:, 1]
     area = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
     die = die_curve.extruder_die(config, ROOT)
-    # the mesh's top ring is a polygon inscribed in the two lobes (a few % less area)
-    assert math.pi * die.r_barrel**2 == pytest.approx(area, rel=0.05)
-    assert die.cone_height == pytest.approx(vertices[:, 2].max(), rel=1e-6)
+    # the mesh's outlet is a polygon inscribed in the outlet circle: a little less area
+    assert math.pi * die.r_barrel**2 == pytest.approx(area, rel=2e-3)
+    assert die.cone_height == pytest.approx(vertices[:, 2].max(), rel=1e-9)
     assert die.outlet_diameter == geo["outlet_diameter"]
+    # two lobes of the barrel where the screws end: the section is wider than one
+    scaled = json.loads((tmp_path / "geometry.json").read_text())["scaled"]
+    assert scaled["barrel_diameter_tip"] < die.barrel_diameter < 2 * scaled["barrel_diameter_tip"]
 
 
 @pytest.mark.skipif(shutil.which("liggghts") is None, reason="needs LIGGGHTS")
