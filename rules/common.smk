@@ -9,6 +9,7 @@ from cathode_dem.figures import targets as figure_targets
 from cathode_dem.invariance import jobs as invariance_jobs
 from cathode_dem.io import DamagedFileError
 from cathode_dem.simulate import cohesion_criterion
+from cathode_dem.simulate.deck import THERMO_COLUMNS
 from cathode_dem.simulate.runplan import PLAN_CONFIG_KEYS, cluster_request
 from cathode_dem.stage import describe_damage
 from cathode_dem.startup import validate

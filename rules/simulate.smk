@@ -13,6 +13,8 @@ rule deck:
         case=lambda wc: CASE_BY_NAME[wc.case],
         # only what the plan uses: editing a figure or property setting reruns no simulation
         config=plan_config(),
+        # the columns the run's log parser reads: a deck of another layout is made again
+        thermo_columns=list(THERMO_COLUMNS),
     script:
         "../workflow/scripts/deck.py"
 
