@@ -103,11 +103,9 @@ def die_mass_flow(frames: list[dict], densities: dict[str, float], dt: float) ->
 def stroke_frames(workdir: Path, first_step: int) -> list[dict]:
     """The stroke's frame dumps and its final state, in step order, from ``first_step`` on."""
     dumps = Path(workdir) / "dumps"
-    by_step = {}
-    for path in [*dumps.glob("frame_*.dump"), dumps / "final.dump"]:
-        snap = read_die_dump(path)
-        if snap["step"] >= first_step:
-            by_step[snap["step"]] = snap
+    # frame_<step>.dump: only the frames from first_step on are read
+    late = [p for p in dumps.glob("frame_*.dump") if int(p.stem[6:]) >= first_step]
+    by_step = {snap["step"]: snap for snap in map(read_die_dump, [*late, dumps / "final.dump"])}
     return [by_step[step] for step in sorted(by_step)]
 
 
