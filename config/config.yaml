@@ -235,11 +235,14 @@ feed:
   # screws, packed the way the case feeds them (simulate/initial_state.py: premixed for
   # A, bands of one pitch per feeding cycle for B, one powder per screw for C-E), the
   # filament tube empty: an empty extruder spends its first ~1.8 revolutions filling the
-  # screws before paste reaches the die (docs/model.md). 0.5: a jittered cubic lattice
-  # packs at most pi/6 = 0.52, near the feed's 0.55; the walls leave ~0.4 of the free
-  # volume filled. "die_and_filament": a premixed plug of this volume fraction in die and
-  # filament (the smoke preset); "none": the study's one pass into an empty extruder.
-  prefill: {region: extruder, volume_fraction: 0.5}
+  # screws before paste reaches the die (docs/model.md). volume_fraction is the solid
+  # fraction of the modelled free volume: the feed's packing (packing_fraction). Each
+  # powder sits on a jittered face-centred cubic lattice; side by side (C-E) and in bands
+  # (B) they reach it, a premix (A) reaches ~0.43 (a gap is left around every AM sphere;
+  # run.json records what was packed). "die_and_filament": a premixed plug of this volume
+  # fraction in die and filament (the smoke preset); "none": the study's one pass into
+  # an empty extruder.
+  prefill: {region: extruder, volume_fraction: 0.55}
 
 simulation:
   rayleigh_fraction: 0.2  # the study: 20 % of the Rayleigh time

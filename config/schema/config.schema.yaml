@@ -261,8 +261,9 @@ properties:
         required: [region, volume_fraction]
         properties:
           region: {type: string, enum: [none, die_and_filament, extruder]}
-          # extruder: a cubic lattice, at most pi/6; die_and_filament: LIGGGHTS's insert/pack
-          volume_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.52}
+          # extruder: face-centred cubic lattices, at most 0.68 (initial_state.py);
+          # die_and_filament: LIGGGHTS's insert/pack
+          volume_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.68}
         if: {properties: {region: {const: die_and_filament}}}
         then: {properties: {volume_fraction: {maximum: 0.45}}}
       fill_time: {$ref: "#/$defs/positive"}

@@ -3,22 +3,26 @@
 An empty extruder spends its first revolutions filling the screw channels before
 any paste reaches the die (docs/model.md, "Where a case's time goes"). Starting
 from the channels already filled skips that transient: the modelled free volume
-(barrel and die, less the screws at their starting angle) is packed at a solid
-fraction close to the feed's, with the powders where the case's feeding puts them:
+(barrel and die, less the screws at their starting angle) is packed at the solid
+fraction asked for (the feed's packing), with the powders where the case's feeding
+puts them:
 
 - ``premix`` (A): AM and BC mixed at random, in the formulation's volume fractions;
 - ``sequential`` (B): bands along the screw axis, one screw pitch per feeding cycle
   (the advance of one revolution), BC over the cycle's BC share, AM over the rest;
-- ``side_by_side`` (C-E): each powder on the side of its inlet, AM at the share of
-  the space its feed rate fills (its volume fraction over BC's), BC filling its side.
+- ``side_by_side`` (C-E): each powder on the side of its inlet, the two sides divided
+  by a plane placed so that AM takes the formulation's share of the packed solid.
 
-The packing is a jittered cubic lattice of AM-diameter cells: each cell holds one AM
-sphere or the BC spheres of its sub-cells (an integer number of BC diameters per AM
-diameter). Spacing and jitter follow from the solid fraction asked for, so no two
-spheres overlap; a sphere is kept only if it lies inside the barrel and die and
-outside the screws by at least a twentieth of its radius (signed distances to the
-meshes). The die and filament tube below are the extrudate's and start empty.
-LIGGGHTS reads the state as a data file (``read_data``) at a fresh start.
+Each powder sits on its own jittered face-centred cubic lattice (the densest lattice,
+pi / (3 sqrt 2) = 0.74 for touching spheres), AM on one of AM-diameter spacing and BC
+on one of BC-diameter spacing, both at the same lattice solid fraction. A BC sphere is
+kept only where no AM sphere is, and a sphere only if it lies inside barrel and die
+and outside the screws by at least a twentieth of its radius (signed distances to the
+meshes). The walls and the AM-BC borders leave gaps, so the lattice fraction is raised
+until the packed free volume holds the asked solid fraction (or the lattice's limit is
+reached; the summary says what was packed). The die and filament tube below are the
+extrudate's and start empty. LIGGGHTS reads the state as a data file (``read_data``)
+at a fresh start.
 """
 
 from __future__ import annotations
@@ -28,56 +32,68 @@ import os
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from cathode_dem.io import atomic_path
 from cathode_dem.vocabulary import ATOM_TYPES
 
-#: Clearance of a packed sphere from every wall, in its own radius.
+#: Clearance of a packed sphere from every wall and from a sphere of the other powder,
+#: in its own radius.
 WALL_CLEARANCE = 0.05
 #: The meshes that bound the packed volume from outside and from inside.
 BOUNDING_MESHES = ("barrel", "die")
 SCREW_MESHES = ("screw_left", "screw_right")
+#: Touching spheres on a face-centred cubic lattice.
+FCC_LIMIT = math.pi / (3.0 * math.sqrt(2.0))
+#: The densest lattice fraction used: the rest of the nearest-neighbour gap is the jitter.
+MAX_LATTICE_FRACTION = 0.68
+#: Halvings of the AM-share level's interval (2^-16 of it).
+BISECTIONS = 16
+#: Lattice fractions tried before settling on one (each a pass over the meshes).
+SPACING_PASSES = 4
 
 
-def lattice(
-    lo: np.ndarray, hi: np.ndarray, d_am: float, d_bc: float, solid_fraction: float, rng
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Cell centres of the jittered lattice in the box [lo, hi], and its sub-cell offsets.
+def fcc_sites(
+    lo: np.ndarray, hi: np.ndarray, diameter: float, lattice_fraction: float, rng
+) -> np.ndarray:
+    """Jittered face-centred cubic sites in the box [lo, hi], no two spheres overlapping.
 
-    Returns (AM centres of every cell, BC offsets from a cell centre, the jitter scale).
-    A cubic lattice of touching spheres has a solid fraction of pi/6; ``solid_fraction``
-    sets the spacing ``d (pi / (6 phi))^(1/3)`` and the jitter uses half the gap.
+    Four spheres per cubic cell of edge ``a = d (2 pi / (3 phi))^(1/3)`` fill it at
+    ``lattice_fraction`` phi; the lattice starts at a random offset, and each sphere is
+    moved by at most 0.45 of the nearest-neighbour gap ``a / sqrt 2 - d``.
     """
-    if not 0.0 < solid_fraction < math.pi / 6.0:
-        raise ValueError(f"a cubic lattice packs at most pi/6; asked {solid_fraction}")
-    per_edge = round(d_am / d_bc)
-    if not math.isclose(per_edge * d_bc, d_am, rel_tol=1e-6):
-        raise ValueError(f"AM diameter {d_am} is not a whole number of BC diameters {d_bc}")
-    spacing = d_am * (math.pi / (6.0 * solid_fraction)) ** (1.0 / 3.0)
-    axes = [np.arange(lo[k] + spacing / 2, hi[k] - spacing / 2, spacing) for k in range(3)]
-    centres = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    sub = spacing / per_edge
-    ticks = (np.arange(per_edge) - (per_edge - 1) / 2.0) * sub
-    offsets = np.stack(np.meshgrid(ticks, ticks, ticks, indexing="ij"), axis=-1).reshape(-1, 3)
-    jitter = 0.5 * (spacing - d_am) / 2.0  # each of two neighbours moves at most this
-    rng.shuffle(centres)
-    return centres, offsets, jitter
+    if not 0.0 < lattice_fraction <= MAX_LATTICE_FRACTION:
+        raise ValueError(
+            f"lattice solid fraction {lattice_fraction} outside (0, {MAX_LATTICE_FRACTION}]"
+        )
+    a = diameter * (2.0 * math.pi / (3.0 * lattice_fraction)) ** (1.0 / 3.0)
+    start = lo + rng.uniform(0.0, a, 3)
+    axes = [np.arange(start[k], hi[k], a) for k in range(3)]
+    corners = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    basis = 0.5 * a * np.array([[0, 0, 0], [1, 1, 0], [1, 0, 1], [0, 1, 1]], dtype=float)
+    sites = (corners[:, None, :] + basis[None, :, :]).reshape(-1, 3)
+    sites = sites[((sites >= lo) & (sites <= hi)).all(axis=1)]
+    gap = a / math.sqrt(2.0) - diameter
+    # two neighbours approach by at most |d1 - d2| <= 2 sqrt(3) j = 0.9 gap
+    jitter = 0.45 * gap / (2.0 * math.sqrt(3.0))
+    return sites + rng.uniform(-jitter, jitter, sites.shape)
 
 
-def cell_types(centres: np.ndarray, layout: dict, am_volume_fraction: float, rng) -> np.ndarray:
-    """Per cell: 1 AM, 2 BC, 0 empty, by the case's feeding (see module docstring)."""
-    n = len(centres)
+def am_region(points: np.ndarray, layout: dict, rng_key: np.ndarray, level: float) -> np.ndarray:
+    """Where AM goes, by the case's feeding (module docstring); ``level`` sets its share.
+
+    premix: the AM sites whose random key is below ``level``; side_by_side: the AM side
+    of a plane at ``level`` (x measured towards the AM inlet); sequential: the AM part
+    of each band (``level`` unused, the band shares are the feeding cycle's).
+    """
     strategy = layout["feeding"]
     if strategy == "premix":
-        return np.where(rng.random(n) < am_volume_fraction, 1, 2)
-    if strategy == "sequential":
-        phase = np.mod((centres[:, 2] - layout["z_reference"]) / layout["band_period"], 1.0)
-        return np.where(phase < layout["bc_share"], 2, 1)
+        return rng_key < level
     if strategy == "side_by_side":
-        on_am_side = np.sign(centres[:, 0]) == np.sign(layout["am_side_x"])
-        am_occupancy = am_volume_fraction / (1.0 - am_volume_fraction)
-        am = on_am_side & (rng.random(n) < am_occupancy)
-        return np.where(on_am_side, np.where(am, 1, 0), 2)
+        return points[:, 0] * np.sign(layout["am_side_x"]) > level
+    if strategy == "sequential":
+        phase = np.mod((points[:, 2] - layout["z_reference"]) / layout["band_period"], 1.0)
+        return phase >= layout["bc_share"]
     raise ValueError(f"no packed layout for feeding {strategy!r}")
 
 
@@ -89,35 +105,106 @@ def _signed_distance(points: np.ndarray, mesh_files: list[Path]) -> np.ndarray:
     return np.asarray(pv.PolyData(points).compute_implicit_distance(surface)["implicit_distance"])
 
 
-def packed_state(mesh_dir: Path, prefill: dict, materials: dict, seed: int) -> dict:
+def _inside_free_volume(x: np.ndarray, radius: float, mesh_dir: Path) -> np.ndarray:
+    """Points whose sphere clears barrel and die (inside) and the screws (outside)."""
+    clearance = (1.0 + WALL_CLEARANCE) * radius
+    keep = _signed_distance(x, [mesh_dir / f"{m}.stl" for m in BOUNDING_MESHES]) > clearance
+    idx = np.flatnonzero(keep)
+    outside = _signed_distance(x[idx], [mesh_dir / f"{m}.stl" for m in SCREW_MESHES]) > clearance
+    keep[idx[~outside]] = False
+    return keep
+
+
+class _Lattices:
+    """Both powders' sites inside the free volume, at one lattice fraction."""
+
+    def __init__(self, mesh_dir: Path, box: tuple, d: dict, fraction: float, seed: int):
+        rng = np.random.default_rng(seed)
+        lo, hi = box
+        self.reach = (1.0 + WALL_CLEARANCE) * 0.5 * (d["AM"] + d["BC"])
+        am = fcc_sites(lo, hi, d["AM"], fraction, rng)
+        self.am = am[_inside_free_volume(am, d["AM"] / 2.0, mesh_dir)]
+        self.am_key = rng.random(len(self.am))
+        bc = fcc_sites(lo, hi, d["BC"], fraction, rng)
+        self.bc = bc[_inside_free_volume(bc, d["BC"] / 2.0, mesh_dir)]
+        self.d = d
+
+    def place(self, layout: dict, level: float) -> tuple[np.ndarray, np.ndarray]:
+        """AM and BC centres for one level of the AM share: BC wherever no AM sphere is.
+
+        The BC lattice does not fit around an AM sphere, so a gap of about a BC radius
+        is left around each: a premix (AM spread through the BC) packs less densely
+        than powders side by side or in bands.
+        """
+        am = self.am[am_region(self.am, layout, self.am_key, level)]
+        bc = self.bc[~am_region(self.bc, layout, np.ones(len(self.bc)), level)]  # premix: all
+        if len(am):
+            bc = bc[~np.isfinite(cKDTree(am).query(bc, distance_upper_bound=self.reach)[0])]
+        return am, bc
+
+
+def _am_share(am: np.ndarray, bc: np.ndarray, d: dict) -> float:
+    v_am, v_bc = len(am) * d["AM"] ** 3, len(bc) * d["BC"] ** 3
+    return v_am / (v_am + v_bc) if v_am + v_bc > 0 else 0.0
+
+
+def _solid_volume(am: np.ndarray, bc: np.ndarray, d: dict) -> float:
+    return math.pi / 6.0 * (len(am) * d["AM"] ** 3 + len(bc) * d["BC"] ** 3)
+
+
+def _layout_at(lattices: _Lattices, layout: dict, am_fraction: float) -> tuple:
+    """AM and BC centres whose AM volume share is the formulation's (bisection on the level)."""
+    if layout["feeding"] == "sequential":
+        return lattices.place(layout, 0.0)
+    if layout["feeding"] == "premix":
+        lo, hi, more_am_at = 0.0, 1.0, "hi"
+    else:
+        extent = float(np.abs(lattices.bc[:, 0]).max()) if len(lattices.bc) else 1.0
+        lo, hi, more_am_at = -extent, extent, "lo"
+    for _ in range(BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        too_much_am = _am_share(*lattices.place(layout, mid), lattices.d) > am_fraction
+        if too_much_am == (more_am_at == "hi"):
+            hi = mid
+        else:
+            lo = mid
+    return lattices.place(layout, 0.5 * (lo + hi))
+
+
+def packed_state(
+    mesh_dir: Path, prefill: dict, materials: dict, free_volume: float, seed: int
+) -> dict:
     """Positions, types, diameters and densities of the packed initial state.
 
-    ``prefill`` is the plan's ``prefill`` (region ``extruder``: its solid fraction,
-    layout and the box of the modelled free volume); ``materials`` the plan's.
+    ``prefill`` is the plan's ``prefill`` (region ``extruder``: the solid fraction of the
+    free volume asked for, the layout and the box of the modelled free volume);
+    ``materials`` the plan's; ``free_volume`` the modelled free volume (m3).
     """
-    rng = np.random.default_rng(seed)
     d = materials["diameter"]
-    lo, hi = np.asarray(prefill["box"][0::2]), np.asarray(prefill["box"][1::2])
-    centres, offsets, jitter = lattice(lo, hi, d["AM"], d["BC"], prefill["volume_fraction"], rng)
-    kinds = cell_types(centres, prefill["layout"], prefill["am_volume_fraction"], rng)
-    am = centres[kinds == 1]
-    bc = (centres[kinds == 2][:, None, :] + offsets[None, :, :]).reshape(-1, 3)
+    box = (np.asarray(prefill["box"][0::2]), np.asarray(prefill["box"][1::2]))
+    target = prefill["volume_fraction"]
+    fraction = min(target, MAX_LATTICE_FRACTION)
+    for attempt in range(SPACING_PASSES):
+        lattices = _Lattices(mesh_dir, box, d, fraction, seed)
+        am, bc = _layout_at(lattices, prefill["layout"], prefill["am_volume_fraction"])
+        packed = _solid_volume(am, bc, d) / free_volume
+        if packed >= 0.99 * target or fraction >= MAX_LATTICE_FRACTION:
+            break
+        if attempt < SPACING_PASSES - 1:
+            fraction = min(fraction * target / packed, MAX_LATTICE_FRACTION)
     x = np.vstack([am, bc])
-    x += (
-        rng.uniform(-jitter, jitter, size=x.shape)
-        * (np.r_[np.ones(len(am)), np.full(len(bc), d["BC"] / d["AM"])][:, None])
-    )
     types = np.r_[np.full(len(am), ATOM_TYPES["AM"]), np.full(len(bc), ATOM_TYPES["BC"])]
     radius = np.where(types == ATOM_TYPES["AM"], d["AM"] / 2.0, d["BC"] / 2.0)
-    clearance = (1.0 + WALL_CLEARANCE) * radius
-    inside = _signed_distance(x, [mesh_dir / f"{m}.stl" for m in BOUNDING_MESHES]) > clearance
-    x, types, radius, clearance = x[inside], types[inside], radius[inside], clearance[inside]
-    outside = _signed_distance(x, [mesh_dir / f"{m}.stl" for m in SCREW_MESHES]) > clearance
-    x, types, radius = x[outside], types[outside], radius[outside]
     density = np.where(
         types == ATOM_TYPES["AM"], materials["density"]["AM"], materials["density"]["BC"]
     )
-    return {"x": x, "type": types, "radius": radius, "density": density}
+    return {
+        "x": x,
+        "type": types,
+        "radius": radius,
+        "density": density,
+        "lattice_fraction": fraction,
+    }
 
 
 def write_data_file(path: str | os.PathLike[str], state: dict, box: list[float], note: str) -> None:
@@ -153,11 +240,8 @@ def write_data_file(path: str | os.PathLike[str], state: dict, box: list[float],
 
 
 def summary(state: dict, free_volume: float) -> dict:
-    """Particles of each type, and the solid and AM volume fractions of the packed volume.
-
-    Fewer AM than the layout asks sit near the walls: a whole AM cell does not fit the
-    narrow gaps where BC sub-cells still do.
-    """
+    """Particles of each type, the solid and AM volume fractions of the packed volume,
+    and the lattice solid fraction that packed it."""
     volume = 4.0 / 3.0 * math.pi * state["radius"] ** 3
     am = state["type"] == ATOM_TYPES["AM"]
     total = float(volume.sum())
@@ -165,6 +249,7 @@ def summary(state: dict, free_volume: float) -> dict:
         "particles": {"AM": int(am.sum()), "BC": int((~am).sum())},
         "solid_fraction": total / free_volume,
         "am_volume_fraction": float(volume[am].sum()) / total if total > 0 else None,
+        "lattice_solid_fraction": state["lattice_fraction"],
     }
 
 
@@ -177,7 +262,9 @@ def write_for_plan(plan: dict, mesh_dir: Path, path: str | os.PathLike[str]) -> 
     prefill = plan["prefill"]
     if prefill is None or prefill["region"] != "extruder":
         return None
-    state = packed_state(mesh_dir, prefill, plan["materials"], plan["seeds"]["AM"][3])
+    state = packed_state(
+        mesh_dir, prefill, plan["materials"], plan["free_volume"], plan["seeds"]["AM"][3]
+    )
     note = f"case {plan['case']} packed as it is fed ({prefill['layout']['feeding']})"
     write_data_file(path, state, plan["box"], note)
     return summary(state, plan["free_volume"])

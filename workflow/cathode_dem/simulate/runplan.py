@@ -343,7 +343,7 @@ def initial_state_record(prefill: dict | None) -> dict:
     if prefill["region"] == "extruder":
         return {
             "region": "extruder",
-            "lattice_solid_fraction": prefill["volume_fraction"],
+            "solid_fraction_asked": prefill["volume_fraction"],
             "layout": prefill["layout"]["feeding"],
             "what": "barrel and die, less the screws, packed the way the case feeds them; "
             "the filament tube empty. Skips the study's filling transient: the screws "
