@@ -20,44 +20,37 @@ def _gaps(x: np.ndarray, r: np.ndarray) -> np.ndarray:
     return np.linalg.norm(x[pairs[:, 0]] - x[pairs[:, 1]], axis=1) - r[pairs].sum(axis=1)
 
 
-def test_lattice_cells_pack_at_the_asked_solid_fraction_without_overlaps():
+def test_fcc_sites_pack_at_the_asked_lattice_fraction_without_overlaps():
     rng = np.random.default_rng(1)
-    lo, hi = np.zeros(3), np.full(3, 2e-4)
-    centres, offsets, jitter = initial_state.lattice(lo, hi, 1e-5, 5e-6, 0.5, rng)
-    spacing = 1e-5 * (math.pi / 3.0) ** (1 / 3)  # pi/6 over 0.5
-    assert len(offsets) == 8 and jitter == pytest.approx(0.25 * (spacing - 1e-5))
-    # one AM sphere per cell fills a cell at the asked fraction; so do its 8 BC spheres
-    assert math.pi / 6 * 1e-15 / spacing**3 == pytest.approx(0.5)
-    kinds = initial_state.cell_types(centres, {"feeding": "premix"}, 0.35, rng)
-    am = centres[kinds == 1] + rng.uniform(-jitter, jitter, (int((kinds == 1).sum()), 3))
-    bc = (centres[kinds == 2][:, None] + offsets[None]).reshape(-1, 3)
-    bc += rng.uniform(-jitter / 2, jitter / 2, bc.shape)
-    x = np.vstack([am, bc])
-    r = np.r_[np.full(len(am), 5e-6), np.full(len(bc), 2.5e-6)]
-    assert _gaps(x, r).min() > 0.0
-    assert np.mean(kinds == 1) == pytest.approx(0.35, abs=0.03)
-    with pytest.raises(ValueError, match="pi/6"):
-        initial_state.lattice(lo, hi, 1e-5, 5e-6, 0.6, rng)
-    with pytest.raises(ValueError, match="whole number"):
-        initial_state.lattice(lo, hi, 1e-5, 4e-6, 0.5, rng)
+    lo, hi = np.zeros(3), np.full(3, 1e-4)
+    for d, fraction in ((1e-5, 0.5), (5e-6, initial_state.MAX_LATTICE_FRACTION)):
+        x = initial_state.fcc_sites(lo, hi, d, fraction, rng)
+        assert ((x > lo - d) & (x < hi + d)).all()
+        assert cKDTree(x).query(x, k=2)[0][:, 1].min() > d  # no two spheres overlap
+        # away from the box's faces the spheres fill the lattice fraction
+        core = (np.abs(x - 5e-5) < 3e-5).all(axis=1)
+        filled = core.sum() * math.pi / 6 * d**3 / (6e-5) ** 3
+        assert filled == pytest.approx(fraction, rel=0.05)
+    with pytest.raises(ValueError, match="lattice solid fraction"):
+        initial_state.fcc_sites(lo, hi, 1e-5, 0.7, rng)
 
 
 def test_layouts_put_the_powders_where_the_case_feeds_them():
     rng = np.random.default_rng(2)
-    centres = rng.uniform(-1e-4, 1e-4, (20000, 3))
-    side = initial_state.cell_types(
-        centres, {"feeding": "side_by_side", "am_side_x": -5e-5}, 0.35, rng
-    )
-    assert set(side[centres[:, 0] > 0]) == {2}  # BC fills its own side
-    left = side[centres[:, 0] < 0]
-    assert set(left) == {0, 1}  # only AM on the AM side, at its feed's share of the space
-    assert np.mean(left == 1) == pytest.approx(0.35 / 0.65, abs=0.02)
+    points = rng.uniform(-1e-4, 1e-4, (20000, 3))
+    key = rng.random(len(points))
+    side = {"feeding": "side_by_side", "am_side_x": -5e-5}
+    am = initial_state.am_region(points, side, key, 2e-5)
+    assert (points[am, 0] < -2e-5).all() and (points[~am, 0] >= -2e-5).all()
+    premix = initial_state.am_region(points, {"feeding": "premix"}, key, 0.35)
+    assert np.mean(premix) == pytest.approx(0.35, abs=0.02)
+    assert not initial_state.am_region(points, {"feeding": "premix"}, np.ones(9), 0.35).any()
     bands = {"feeding": "sequential", "band_period": 5e-5, "bc_share": 0.7, "z_reference": 0.0}
-    seq = initial_state.cell_types(centres, bands, 0.35, rng)
-    phase = np.mod(centres[:, 2] / 5e-5, 1.0)
-    assert set(seq[phase < 0.69]) == {2} and set(seq[phase > 0.71]) == {1}
+    seq = initial_state.am_region(points, bands, key, 0.0)
+    phase = np.mod(points[:, 2] / 5e-5, 1.0)
+    assert not seq[phase < 0.69].any() and seq[phase > 0.71].all()
     with pytest.raises(ValueError, match="no packed layout"):
-        initial_state.cell_types(centres, {"feeding": "other"}, 0.35, rng)
+        initial_state.am_region(points, {"feeding": "other"}, key, 0.0)
 
 
 @pytest.fixture(scope="module")
@@ -86,12 +79,13 @@ def test_packed_state_lies_inside_barrel_and_die_and_outside_the_screws(smoke_ex
     import pyvista as pv
 
     geo, mesh_dir, cfg = smoke_extruder
-    cfg["feed"]["prefill"] = {"region": "extruder", "volume_fraction": 0.5}
+    cfg["feed"]["prefill"] = {"region": "extruder", "volume_fraction": 0.55}
     case = {"case": "C", "feeding": "side_by_side", "cohesion": "low", "rpm": 500.0}
     plan = runplan.build_plan(cfg, case, geo)
     assert plan["reductions"]["initial_state"]["region"] == "extruder"
-    state = initial_state.packed_state(mesh_dir, plan["prefill"], plan["materials"], seed=3)
-    again = initial_state.packed_state(mesh_dir, plan["prefill"], plan["materials"], seed=3)
+    free = geo["volumes"]["free_volume"]
+    state = initial_state.packed_state(mesh_dir, plan["prefill"], plan["materials"], free, 3)
+    again = initial_state.packed_state(mesh_dir, plan["prefill"], plan["materials"], free, 3)
     assert np.array_equal(state["x"], again["x"])  # same seed, same state
     x, r = state["x"], state["radius"]
     assert _gaps(x, r).min() > 0.0
@@ -101,8 +95,16 @@ def test_packed_state_lies_inside_barrel_and_die_and_outside_the_screws(smoke_ex
         assert (sign * dist > r).all()
     z = x[:, 2]
     assert z.min() >= geo["scaled"]["z_outlet"] and z.max() <= geo["scaled"]["z_throat_bottom"]
-    packed = initial_state.summary(state, geo["volumes"]["free_volume"])
-    assert 0.2 < packed["solid_fraction"] < 0.5
+    packed = initial_state.summary(state, free)
+    # the lattice is made denser until the free volume holds the asked fraction, or it
+    # reaches its densest; the AM side takes the formulation's share of the solid
+    assert packed["solid_fraction"] >= 0.99 * 0.55 or (
+        packed["lattice_solid_fraction"] == initial_state.MAX_LATTICE_FRACTION
+    )
+    assert packed["solid_fraction"] > 0.45
+    assert packed["am_volume_fraction"] == pytest.approx(
+        plan["formulation"]["am_volume_fraction"], abs=0.01
+    )
     # AM on its inlet's side only
     am = state["type"] == ATOM_TYPES["AM"]
     assert (np.sign(x[am, 0]) == np.sign(plan["prefill"]["layout"]["am_side_x"])).all()
