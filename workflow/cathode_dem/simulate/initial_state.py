@@ -43,9 +43,8 @@ WALL_CLEARANCE = 0.05
 #: The meshes that bound the packed volume from outside and from inside.
 BOUNDING_MESHES = ("barrel", "die")
 SCREW_MESHES = ("screw_left", "screw_right")
-#: Touching spheres on a face-centred cubic lattice.
-FCC_LIMIT = math.pi / (3.0 * math.sqrt(2.0))
-#: The densest lattice fraction used: the rest of the nearest-neighbour gap is the jitter.
+#: The densest lattice fraction used (touching spheres: pi / (3 sqrt 2) = 0.74); the
+#: nearest-neighbour gap left is what the jitter may use.
 MAX_LATTICE_FRACTION = 0.68
 #: Halvings of the AM-share level's interval (2^-16 of it).
 BISECTIONS = 16
@@ -156,15 +155,16 @@ def _layout_at(lattices: _Lattices, layout: dict, am_fraction: float) -> tuple:
     """AM and BC centres whose AM volume share is the formulation's (bisection on the level)."""
     if layout["feeding"] == "sequential":
         return lattices.place(layout, 0.0)
-    if layout["feeding"] == "premix":
-        lo, hi, more_am_at = 0.0, 1.0, "hi"
-    else:
+    rising = layout["feeding"] == "premix"  # the AM share grows with the level
+    if rising:
+        lo, hi = 0.0, 1.0
+    else:  # side by side: the level is the dividing plane's position
         extent = float(np.abs(lattices.bc[:, 0]).max()) if len(lattices.bc) else 1.0
-        lo, hi, more_am_at = -extent, extent, "lo"
+        lo, hi = -extent, extent
     for _ in range(BISECTIONS):
         mid = 0.5 * (lo + hi)
         too_much_am = _am_share(*lattices.place(layout, mid), lattices.d) > am_fraction
-        if too_much_am == (more_am_at == "hi"):
+        if too_much_am == rising:
             hi = mid
         else:
             lo = mid
