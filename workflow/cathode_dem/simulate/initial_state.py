@@ -142,13 +142,14 @@ class _Lattices:
         return am, bc
 
 
+def _solid_volumes(am: np.ndarray, bc: np.ndarray, d: dict) -> tuple[float, float]:
+    """Solid volume (m3) of the AM and of the BC spheres at these centres."""
+    return (math.pi / 6.0 * len(am) * d["AM"] ** 3, math.pi / 6.0 * len(bc) * d["BC"] ** 3)
+
+
 def _am_share(am: np.ndarray, bc: np.ndarray, d: dict) -> float:
-    v_am, v_bc = len(am) * d["AM"] ** 3, len(bc) * d["BC"] ** 3
+    v_am, v_bc = _solid_volumes(am, bc, d)
     return v_am / (v_am + v_bc) if v_am + v_bc > 0 else 0.0
-
-
-def _solid_volume(am: np.ndarray, bc: np.ndarray, d: dict) -> float:
-    return math.pi / 6.0 * (len(am) * d["AM"] ** 3 + len(bc) * d["BC"] ** 3)
 
 
 def _layout_at(lattices: _Lattices, layout: dict, am_fraction: float) -> tuple:
@@ -187,11 +188,11 @@ def packed_state(
     for attempt in range(SPACING_PASSES):
         lattices = _Lattices(mesh_dir, box, d, fraction, seed)
         am, bc = _layout_at(lattices, prefill["layout"], prefill["am_volume_fraction"])
-        packed = _solid_volume(am, bc, d) / free_volume
-        if packed >= 0.99 * target or fraction >= MAX_LATTICE_FRACTION:
+        packed = sum(_solid_volumes(am, bc, d)) / free_volume
+        done = packed >= 0.99 * target or fraction >= MAX_LATTICE_FRACTION
+        if done or attempt == SPACING_PASSES - 1:
             break
-        if attempt < SPACING_PASSES - 1:
-            fraction = min(fraction * target / packed, MAX_LATTICE_FRACTION)
+        fraction = min(fraction * target / packed, MAX_LATTICE_FRACTION)
     x = np.vstack([am, bc])
     types = np.r_[np.full(len(am), ATOM_TYPES["AM"]), np.full(len(bc), ATOM_TYPES["BC"])]
     radius = np.where(types == ATOM_TYPES["AM"], d["AM"] / 2.0, d["BC"] / 2.0)
