@@ -9,6 +9,7 @@ import pytest
 from cathode_dem.simulate import feed_layer
 
 AM = 10e-6
+FLOOD = {"mode": "flood", "flood_factor": 1.0}
 
 
 def _feed(base: str, height: float = 4.0) -> dict:
@@ -66,7 +67,7 @@ def test_open_fraction_of_a_block_matches_the_cut_cylinder():
 def test_cut_plane_layer_is_the_band_less_the_cones(plan_geometry):
     scaled, volumes = plan_geometry["scaled"], plan_geometry["volumes"]
     top_high = plan_geometry["inlets"]["premix"]["block"][4] + 4 * AM  # above the apex
-    above = feed_layer.layer_volume("flood", plan_geometry, top_high)
+    above = feed_layer.layer_volume(FLOOD, plan_geometry, top_high)
     height = top_high - scaled["z_throat_bottom"]
     assert above == pytest.approx(
         volumes["throat_area"] * height - volumes["screw_volume_in_throat"]
@@ -77,13 +78,15 @@ def test_cut_plane_layer_is_the_band_less_the_cones(plan_geometry):
     top = base + 0.5 * (apex - base)
     frustum = math.pi * (top - base) / 3 * (r0**2 + r0 * 0.5 * r0 + 0.25 * r0**2)
     whole = math.pi * (apex - base) / 3 * r0**2
-    band = feed_layer.layer_volume("flood", plan_geometry, top)
+    band = feed_layer.layer_volume(FLOOD, plan_geometry, top)
     assert band == pytest.approx(
         volumes["throat_area"] * (top - scaled["z_throat_bottom"])
         - volumes["screw_volume_in_throat"] * frustum / whole
     )
     assert band < above
-    assert feed_layer.layer_volume("metered", plan_geometry, top) == 0.0
+    assert feed_layer.layer_volume({"mode": "metered"}, plan_geometry, top) == 0.0
+    starve = {"mode": "flood", "flood_factor": 0.159}
+    assert feed_layer.layer_volume(starve, plan_geometry, top) == 0.0
 
 
 def test_crammer_presses_a_full_layer_at_its_pressure():

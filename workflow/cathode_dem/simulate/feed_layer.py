@@ -120,12 +120,13 @@ def _cone_volume_below(scaled: dict, z: float) -> float:
     return math.pi * h / 3.0 * (r0 * r0 + r0 * r1 + r1 * r1)
 
 
-def layer_volume(mode: str, geometry: dict, top: float) -> float:
+def layer_volume(feed_cfg: dict, geometry: dict, top: float) -> float:
     """Volume of the flood feed's layer: the throat from its bottom to ``top`` (the inlet
     blocks' top, or the lid over them), less the screws' top cones below that height (the
     meshes' volume in the throat, times the share of an ideal cone below a ``top`` that
-    cuts the cones). A metered feed leaves no layer."""
-    if mode != "flood":
+    cuts the cones). A metered feed, and a starve feed (``flood_factor`` below 1, which
+    the screws take as it comes), leave no layer of waiting powder."""
+    if feed_cfg["mode"] != "flood" or feed_cfg["flood_factor"] < 1.0:
         return 0.0
     scaled, volumes = geometry["scaled"], geometry["volumes"]
     height = top - scaled["z_throat_bottom"]

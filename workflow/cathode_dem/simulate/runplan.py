@@ -210,7 +210,7 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "feed_inlet_base": feed_cfg["inlet_base"],
         "feed_lid_z": lid_z,
         "feed_crammer": crammer,
-        "feed_layer_volume": feed_layer.layer_volume(feed_cfg["mode"], geometry, layer_top),
+        "feed_layer_volume": feed_layer.layer_volume(feed_cfg, geometry, layer_top),
         "filament_volume": geometry["volumes"]["filament_volume"],
         # the modelled free volume (barrel and die less the screws) lies between these planes
         "fill_region": {
@@ -467,11 +467,13 @@ def feed_solid_rate(feed_cfg: dict, free_volume: float, capacity: float) -> floa
     return feed_cfg["packing_fraction"] * free_volume / feed_cfg["fill_time"]
 
 
-#: Single-core throughput of this contact model in a filled default extruder: 2.3e6
-#: particle-steps per second, the median of five runs of 1672 steps of case C at 1.2
-#: revolutions (4.4e4 particles, mesh walls, skin 0.5 BC diameters), alone on a core or
-#: beside a second run on the other core (AMD EPYC, 2 vCPUs; bench/neighbor.py).
-PARTICLE_STEPS_PER_SECOND = 2.3e6
+#: Single-core throughput of this contact model in a filled default extruder, with the
+#: load of the laptop study (two cases at a time, one per core, nothing else running):
+#: 1.4e6 particle-steps per second, between the whole-run rates of cases A (1.50e6) and C
+#: (1.34e6) run so from the packed start on 2026-12-22 (AMD EPYC, 2 vCPUs). A segment's
+#: rate falls as the paste compacts (2.3e6 in a fresh start's first segment, 1.2-1.3e6
+#: at a fill of 0.57), and the shared machine varies by ~30 % from night to night.
+PARTICLE_STEPS_PER_SECOND = 1.4e6
 
 
 def estimate_cost(plan: dict, particle_steps_per_second: float = PARTICLE_STEPS_PER_SECOND) -> dict:
