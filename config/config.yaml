@@ -214,7 +214,8 @@ feed:
   inlet_base: cut_plane
   # The crammer over the cut-plane feed (simulate/feed_layer.py crammer): every
   # particle between the cut plane and the lid is pushed down, on top of gravity, so
-  # that a full layer presses on the channel mouths at this many times the paste's
+  # that a full layer (a part-filled one in proportion to its mass; run.json records
+  # what each segment's layer pressed) presses on the channel mouths at this many times the paste's
   # tensile strength (Rumpf: packing_fraction x cohesion_criterion.coordination_number
   # x the BC-BC pull-off force / (pi d_BC^2), at the preset's reduction). It stands in
   # for the screws upstream of the cut plane, which lies inside the barrel, 5 % of the

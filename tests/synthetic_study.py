@@ -234,6 +234,7 @@ def simulate_case(
                 snapshots.read_dump(work / dump), plan["fill_region"], plan["free_volume"]
             ),
             die_axial_force=0.0,
+            crammer_pressure=None,
         )
         segments.append(result.as_dict() | {"restart": "", "dump": dump, "log": ""})
     stationary, metrics = steady_state.filled_and_stationary(segments, plan)

@@ -91,10 +91,27 @@ def test_cut_plane_layer_is_the_band_less_the_cones(plan_geometry):
 
 def test_crammer_presses_a_full_layer_at_its_pressure():
     """The push per unit mass times the layer's bulk density and height is the stated
-    pressure: a full layer presses its base at pressure_over_strength x strength."""
+    pressure: a full layer presses its base at pressure_over_strength x strength; a
+    half-filled one at half of it, and particles below the cut plane are not pushed."""
     layer = [-1e-4, 1e-4, -1e-4, 1e-4, 3e-4, 3.6e-4]
-    out = feed_layer.crammer(2.0, 0.5, layer, 1100.0)
+    volume = 2e-4 * 2e-4 * 0.6e-4
+    solid_density, packing = 2000.0, 0.55
+    out = feed_layer.crammer(2.0, 0.5, layer, volume, solid_density * packing)
     assert out["pressure"] == pytest.approx(1.0)
-    assert out["acceleration"] * 1100.0 * 0.6e-4 == pytest.approx(out["pressure"])
+    assert out["acceleration"] * solid_density * packing * 0.6e-4 == pytest.approx(1.0)
     assert out["block"] == layer
-    assert feed_layer.crammer(None, 0.5, layer, 1100.0) is None
+    assert feed_layer.crammer(None, 0.5, layer, volume, solid_density * packing) is None
+
+    rng = np.random.default_rng(3)
+    n, below = 1000, 200
+    radius = (packing * volume * 3.0 / (4.0 * math.pi * n)) ** (1.0 / 3.0)
+    z = np.concatenate([rng.uniform(3.01e-4, 3.59e-4, n), rng.uniform(2.0e-4, 2.9e-4, below)])
+    snap = {
+        "x": np.column_stack([np.zeros(n + below), np.zeros(n + below), z]),
+        "radius": np.full(n + below, radius),
+        "type": np.full(n + below, 1),
+    }
+    density = {"AM": solid_density, "BC": 1.0}
+    assert feed_layer.pressure_on_base(out, snap, density) == pytest.approx(1.0)
+    half = {k: v[n // 2 :] for k, v in snap.items()}
+    assert feed_layer.pressure_on_base(out, half, density) == pytest.approx(0.5)

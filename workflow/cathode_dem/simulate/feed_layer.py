@@ -21,6 +21,8 @@ import math
 
 import numpy as np
 
+from cathode_dem.vocabulary import ATOM_TYPES
+
 
 def insertion_margin(geometry: dict) -> float:
     """The gap the geometry keeps between the insertion blocks and the throat's lid."""
@@ -120,14 +122,10 @@ def _cone_volume_below(scaled: dict, z: float) -> float:
     return math.pi * h / 3.0 * (r0 * r0 + r0 * r1 + r1 * r1)
 
 
-def layer_volume(feed_cfg: dict, geometry: dict, top: float) -> float:
-    """Volume of the flood feed's layer: the throat from its bottom to ``top`` (the inlet
-    blocks' top, or the lid over them), less the screws' top cones below that height (the
-    meshes' volume in the throat, times the share of an ideal cone below a ``top`` that
-    cuts the cones). A metered feed, and a starve feed (``flood_factor`` below 1, which
-    the screws take as it comes), leave no layer of waiting powder."""
-    if feed_cfg["mode"] != "flood" or feed_cfg["flood_factor"] < 1.0:
-        return 0.0
+def throat_volume(geometry: dict, top: float) -> float:
+    """The throat's free volume from its bottom (the cut plane) to ``top``: its area times
+    the height, less the screws' top cones below that height (the meshes' volume in the
+    throat, times the share of an ideal cone below a ``top`` that cuts the cones)."""
     scaled, volumes = geometry["scaled"], geometry["volumes"]
     height = top - scaled["z_throat_bottom"]
     cones = volumes["screw_volume_in_throat"]
@@ -136,18 +134,30 @@ def layer_volume(feed_cfg: dict, geometry: dict, top: float) -> float:
     return max(0.0, volumes["throat_area"] * height - cones)
 
 
+def layer_volume(feed_cfg: dict, geometry: dict, top: float) -> float:
+    """Volume of the flood feed's layer: the throat up to ``top`` (the inlet blocks' top,
+    or the lid over them). A metered feed, and a starve feed (``flood_factor`` below 1,
+    which the screws take as it comes), leave no layer of waiting powder."""
+    if feed_cfg["mode"] != "flood" or feed_cfg["flood_factor"] < 1.0:
+        return 0.0
+    return throat_volume(geometry, top)
+
+
 def crammer(
     pressure_over_strength: float | None,
     strength: float,
     layer: list[float],
+    layer_volume: float,
     bulk_density: float,
 ) -> dict | None:
     """The crammer over a cut-plane feed: a downward push on every particle in the feed
-    layer (``layer``: xlo xhi ylo yhi zlo zhi, the cut plane to the lid) whose sum over a
-    full layer presses the layer's base at ``pressure_over_strength`` times the paste's
-    tensile ``strength``. The push is an acceleration on each particle's mass: a layer of
-    height H at ``bulk_density`` (solid density times the feed's packing) weighs
-    bulk_density a H per unit area. None without a crammer."""
+    layer (``layer``: xlo xhi ylo yhi zlo zhi, the cut plane to the lid, whose free
+    volume is ``layer_volume``) whose sum over a full layer presses the layer's base at
+    ``pressure_over_strength`` times the paste's tensile ``strength``. The push is an
+    acceleration on each particle's mass: a layer of height H at ``bulk_density`` (solid
+    density times the feed's packing) weighs bulk_density a H per unit area. A part-filled
+    layer presses in proportion to its mass (``pressure_on_base``). None without a
+    crammer."""
     if pressure_over_strength is None:
         return None
     pressure = pressure_over_strength * strength
@@ -157,4 +167,20 @@ def crammer(
         "pressure": pressure,
         "strength": strength,
         "acceleration": pressure / (bulk_density * height),
+        "layer_area": layer_volume / height,
     }
+
+
+def pressure_on_base(crammer: dict, snap: dict, density: dict[str, float]) -> float:
+    """The pressure the crammer's push on the particles of a snapshot in its layer exerts
+    on the layer's base: the pushed mass times the acceleration, over the layer's free
+    cross-section. The stated ``pressure`` only when the layer holds a full layer's mass."""
+    zlo, zhi = crammer["block"][4:]
+    z = snap["x"][:, 2]
+    inside = (z > zlo) & (z < zhi)
+    rho = np.zeros(len(z))
+    for name, atom_type in ATOM_TYPES.items():
+        if name in density:
+            rho[snap["type"] == atom_type] = density[name]
+    pushed = np.sum(4.0 / 3.0 * np.pi * snap["radius"][inside] ** 3 * rho[inside])
+    return float(crammer["acceleration"] * pushed / crammer["layer_area"])

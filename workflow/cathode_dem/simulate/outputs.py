@@ -238,6 +238,7 @@ def write_case_outputs(
                 )
             }
             | die_load(s, plan["die_projected_area"])
+            | {"crammer_pressure": s.get("crammer_pressure")}
             for s in segs
         ],
         "units": {"time": "s", "mass": "kg", "flow": "kg/s", "length": "m"},

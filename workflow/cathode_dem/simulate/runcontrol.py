@@ -36,6 +36,7 @@ from cathode_dem.io import read_json, write_json
 from cathode_dem.properties import structure
 from cathode_dem.simulate import (
     deck,
+    feed_layer,
     initial_state,
     liggghts_log,
     outputs,
@@ -83,6 +84,8 @@ class SegmentResult:
     timestep_check: dict
     fill_fraction: float
     die_axial_force: float
+    #: what the crammer's push on the layer at the segment's end presses on its base (Pa)
+    crammer_pressure: float | None
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -274,15 +277,17 @@ class CaseRun:
                 f"segment {index} of case {plan['case']}: the restart file LIGGGHTS wrote is "
                 f"{defect} (is the disk full?); log: {self.workdir / log_file}"
             )
-        fill = structure.fill_fraction(
-            snapshots.read_dump(self.workdir / dump_part), plan["fill_region"], plan["free_volume"]
-        )
+        snap = snapshots.read_dump(self.workdir / dump_part)
+        crammer = plan["feed_crammer"]
         result = SegmentResult(
             index=index,
             **liggghts_log.segment_counters(rows),
             wall_time=wall,
             feed={"AM": feed_am, "BC": feed_bc},
-            fill_fraction=fill,
+            fill_fraction=structure.fill_fraction(snap, plan["fill_region"], plan["free_volume"]),
+            crammer_pressure=None
+            if crammer is None
+            else feed_layer.pressure_on_base(crammer, snap, plan["materials"]["density"]),
         )
         size, digest = restarts.publish(self.workdir, restart_part, restart_out)
         restarts.publish(self.workdir, dump_part, dump_out)
@@ -402,9 +407,10 @@ class CaseRun:
         flow = metrics.get("outlet_mass_flow")
         flow_text = f"{flow:.3e} kg/s" if flow is not None else "n/a (window not full)"
         die = outputs.die_load(last, self.plan["die_projected_area"])["die_axial_stress"]
+        crammer = last.get("crammer_pressure")
         log.info(
             "segment %d/%d  t=%.4g s  %.2f rev  step %d  particles inside %d  fill %.3f  "
-            "outlet flow %s  die stress %s  %.3g particle-steps/s  ~%s more to the "
+            "outlet flow %s  die stress %s%s  %.3g particle-steps/s  ~%s more to the "
             "%g-revolution limit at this particle count and rate",
             last["index"] + 1,
             self.plan["max_segments"],
@@ -415,6 +421,7 @@ class CaseRun:
             last["fill_fraction"],
             flow_text,
             "n/a" if die is None else f"{die:.3g} Pa",
+            "" if crammer is None else f"  crammer on the layer's base {crammer:.3g} Pa",
             left["rate"],
             _duration(left["seconds"]),
             self.plan["max_revolutions"],

@@ -299,6 +299,7 @@ def feed_crammer(
         feed_cfg.get("crammer_pressure_over_strength"),
         strength,
         [*geometry["box"][:4], geometry["scaled"]["z_throat_bottom"], layer_top],
+        feed_layer.throat_volume(geometry, layer_top),
         solid_density * feed_cfg["packing_fraction"],
     )
 
