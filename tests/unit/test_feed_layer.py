@@ -100,7 +100,6 @@ def test_crammer_presses_a_full_layer_at_its_pressure():
     assert out["pressure"] == pytest.approx(1.0)
     assert out["acceleration"] * solid_density * packing * 0.6e-4 == pytest.approx(1.0)
     assert out["block"] == layer
-    assert feed_layer.crammer(None, 0.5, layer, volume, solid_density * packing) is None
 
     rng = np.random.default_rng(3)
     n, below = 1000, 200

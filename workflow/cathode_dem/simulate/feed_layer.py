@@ -144,22 +144,19 @@ def layer_volume(feed_cfg: dict, geometry: dict, top: float) -> float:
 
 
 def crammer(
-    pressure_over_strength: float | None,
+    pressure_over_strength: float,
     strength: float,
     layer: list[float],
     layer_volume: float,
     bulk_density: float,
-) -> dict | None:
+) -> dict:
     """The crammer over a cut-plane feed: a downward push on every particle in the feed
     layer (``layer``: xlo xhi ylo yhi zlo zhi, the cut plane to the lid, whose free
     volume is ``layer_volume``) whose sum over a full layer presses the layer's base at
     ``pressure_over_strength`` times the paste's tensile ``strength``. The push is an
     acceleration on each particle's mass: a layer of height H at ``bulk_density`` (solid
     density times the feed's packing) weighs bulk_density a H per unit area. A part-filled
-    layer presses in proportion to its mass (``pressure_on_base``). None without a
-    crammer."""
-    if pressure_over_strength is None:
-        return None
+    layer presses in proportion to its mass (``pressure_on_base``)."""
     pressure = pressure_over_strength * strength
     height = layer[5] - layer[4]
     return {

@@ -282,6 +282,8 @@ def feed_crammer(
     the layer from the cut plane to ``layer_top``: the paste's Rumpf strength from the
     BC-BC pull-off force at the preset's reduction, at the feed's packing."""
     feed_cfg = config["feed"]
+    if feed_cfg.get("crammer_pressure_over_strength") is None:
+        return None
     bc_r = sim.radius["BC"]
     pull_off = materials.pull_off_force(
         sim.cohesion_energy_density[("BC", "BC")],
@@ -296,7 +298,7 @@ def feed_crammer(
     )
     solid_density = sum(volume_share[t] * sim.density[t] for t in PARTICLE_TYPES)
     return feed_layer.crammer(
-        feed_cfg.get("crammer_pressure_over_strength"),
+        feed_cfg["crammer_pressure_over_strength"],
         strength,
         [*geometry["box"][:4], geometry["scaled"]["z_throat_bottom"], layer_top],
         feed_layer.throat_volume(geometry, layer_top),
