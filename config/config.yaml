@@ -283,6 +283,10 @@ steady_state:
   # draining, slowly enough to keep its fill (-0.011) and outlet flow (+8.5 %) within
   # the other tolerances. Twice the flow tolerance: the fed mass arrives in batches
   # and the content fluctuates, so the balance of a window is noisier than its flow.
+  # And the window's outlet AM volume fraction must lie within `am_fraction_tolerance`
+  # of the formulation's: fed at the formulation, a stationary extruder extrudes it.
+  # Without it, case C under a starve feed of 0.05 (2026-12-22) balanced its mass while
+  # extruding ~6 of the 11 AM particles fed a segment: the extruder kept filling with AM.
   # 0.4: a cohesive paste that fills the channels (its static bed settles at ~0.5).
   min_fill_fraction: 0.4
   fill_tolerance: 0.02

@@ -38,7 +38,12 @@ def _check(segs, window=8, flow_tol=0.05, am_tol=0.02):
         "fill_tolerance": 0.02,
         "mass_balance_tolerance": 0.2,
     }
-    plan = {"steady_state": cfg, "materials": {"density": DENS}, "segment_time": 1e-3}
+    plan = {
+        "steady_state": cfg,
+        "materials": {"density": DENS},
+        "segment_time": 1e-3,
+        "formulation": {"am_volume_fraction": 0.35},
+    }
     return steady_state.filled_and_stationary(segs, plan)
 
 
@@ -75,6 +80,18 @@ def test_drifting_composition_keeps_going():
     stationary, metrics = _check(segs)
     assert not stationary
     assert metrics["outlet_am_fraction_change"] == pytest.approx(0.15, abs=1e-9)
+
+
+def test_extruder_keeping_its_am_back_keeps_going():
+    # mass in and out balance, flow and composition steady, but the outlet carries less
+    # AM than the formulation: the AM fed stays inside (case C, starve feed 0.05 under
+    # the crammer, 2026-12-22: ~6 AM out of 11 fed a segment)
+    segs = _segments([1e-9] * 20, am_fraction=0.2)
+    stationary, metrics = _check(segs)
+    assert not stationary
+    assert metrics["outlet_am_fraction_off_formulation"] == pytest.approx(0.15)
+    assert metrics["mass_balance_relative"] == pytest.approx(0.0)
+    assert metrics["outlet_am_fraction_change"] == pytest.approx(0.0, abs=1e-12)
 
 
 def test_no_outflow_is_not_steady():

@@ -24,10 +24,13 @@ def filled_and_stationary(segments: list[dict], plan: dict) -> tuple[bool, dict]
     by at most ``fill_tolerance`` (absolute), the outlet mass flow by at most
     ``flow_tolerance`` (relative to the mean) and the outlet AM volume fraction by
     at most ``am_fraction_tolerance`` (absolute); at least ``min_particles_out``
-    leave in the window; and the mass fed in the window differs from the mass out
+    leave in the window; the mass fed in the window differs from the mass out
     by at most ``mass_balance_tolerance`` of the mass out (a stationary extruder
     takes in what it extrudes; one that drains its content can keep its fill level
-    and outlet flow nearly constant for many segments). Returns (stationary, metrics
+    and outlet flow nearly constant for many segments); and the window's outlet AM
+    volume fraction is within ``am_fraction_tolerance`` of the formulation's (fed at
+    the formulation, a stationary extruder extrudes it; one that keeps one powder
+    back fills with it while its total mass balances). Returns (stationary, metrics
     of the window).
     """
     cfg = plan["steady_state"]
@@ -56,6 +59,10 @@ def filled_and_stationary(segments: list[dict], plan: dict) -> tuple[bool, dict]
     mass_in = sum(s["mass_in"][t] for s in recent for t in PARTICLE_TYPES)
     mass_out = sum(s["mass_out"][t] for s in recent for t in PARTICLE_TYPES)
     balance = abs(mass_in - mass_out) / mass_out if mass_out > 0 else None
+    out_by_type = {t: sum(s["mass_out"][t] for s in recent) for t in PARTICLE_TYPES}
+    am_out = materials.am_volume_fraction_of(out_by_type, densities)
+    am_target = plan["formulation"]["am_volume_fraction"]
+    off_formulation = abs(am_out - am_target) if am_out is not None else None
     min_fill = min(s["fill_fraction"] for s in recent)
     is_filled = filled(min_fill, cfg)
     metrics.update(
@@ -68,6 +75,9 @@ def filled_and_stationary(segments: list[dict], plan: dict) -> tuple[bool, dict]
         mass_fed_in_window=mass_in,
         mass_out_in_window=mass_out,
         mass_balance_relative=balance,
+        outlet_am_volume_fraction=am_out,
+        formulation_am_volume_fraction=am_target,
+        outlet_am_fraction_off_formulation=off_formulation,
         fill_fraction_halves=[c1, c2],
         fill_fraction_change=abs(c2 - c1),
         fill_fraction_min_in_window=min_fill,
@@ -88,6 +98,8 @@ def filled_and_stationary(segments: list[dict], plan: dict) -> tuple[bool, dict]
         and n1 + n2 >= cfg["min_particles_out"]
         and balance is not None
         and balance <= cfg["mass_balance_tolerance"]
+        and off_formulation is not None
+        and off_formulation <= cfg["am_fraction_tolerance"]
     )
     return stationary, metrics
 
