@@ -11,8 +11,9 @@ extruder's own die as an axisymmetric cone of the same length and the same entry
 materials. Per divisor and speed: the piston pressure (last quarter of the stroke; Pa
 and over the BC-BC CED), the cone's axial force over its projected area (what was
 measured on the extruder's die, docs/model.md), the mass flow through the die exit
-(the fall of the mass above it, fitted over the second half of the stroke's frames)
-and the solid fraction of barrel and cone at the end.
+(the fall of the mass above it, fitted over the second half of the stroke's frames),
+the AM share of the volume that left against the AM share above the exit (does the
+die sieve a premix?) and the solid fraction of barrel and cone at the end.
 
     python bench/die_curve.py [--die check|extruder] [--divisor 1e6 --divisor 1e4 ...]
         [--speed 1 --speed 0.25 ...] [--cohesion low] [--protocol full] [--max-steps 8e5]
@@ -87,17 +88,33 @@ def extruder_protocol(config: dict, root: Path) -> Protocol:
 
 def die_mass_flow(frames: list[dict], densities: dict[str, float], dt: float) -> dict:
     """Mass flow through the die exit (kg/s): minus the slope of the mass above z = 0
-    (barrel and cone, die coordinates) against time, least squares over ``frames``."""
+    (barrel and cone, die coordinates) against time, least squares over ``frames``; and
+    what left is made of: the AM share of the volume flow (the slopes of AM and of all
+    solid volume above z = 0) against the AM share of the volume above z = 0 in the
+    first frame (does the die pass the paste as it is, or sieve one powder out?)."""
     if len(frames) < 2:
         return {"value": None, "frames": len(frames)}
-    times, masses = [], []
+    times, masses, volumes, am_volumes = [], [], [], []
     for snap in frames:
-        rho = np.array([densities[TYPE_NAMES[int(t)]] for t in snap["type"]])
+        names = np.array([TYPE_NAMES[int(t)] for t in snap["type"]])
+        rho = np.array([densities[n] for n in names])
         above = snap["x"][:, 2] >= 0.0
-        masses.append(float(np.sum(rho[above] * 4.0 / 3.0 * math.pi * snap["radius"][above] ** 3)))
+        volume = 4.0 / 3.0 * math.pi * snap["radius"] ** 3
+        masses.append(float(np.sum(rho[above] * volume[above])))
+        volumes.append(float(np.sum(volume[above])))
+        am_volumes.append(float(np.sum(volume[above & (names == "AM")])))
         times.append(snap["step"] * dt)
     slope = float(np.polyfit(times, masses, 1)[0])
-    return {"value": -slope, "frames": len(frames), "from_time": times[0], "to_time": times[-1]}
+    volume_slope = float(np.polyfit(times, volumes, 1)[0])
+    am_slope = float(np.polyfit(times, am_volumes, 1)[0])
+    return {
+        "value": -slope,
+        "frames": len(frames),
+        "from_time": times[0],
+        "to_time": times[-1],
+        "am_volume_fraction": am_slope / volume_slope if volume_slope < 0.0 else None,
+        "am_volume_fraction_above": am_volumes[0] / volumes[0] if volumes[0] > 0 else None,
+    }
 
 
 def stroke_frames(workdir: Path, first_step: int) -> list[dict]:
@@ -151,8 +168,8 @@ def markdown_table(result: dict) -> str:
     rows = [
         "| stiffness divisor | piston speed (mm/s; of tip speed) | die mass flow (kg/s) | "
         "piston pressure (Pa) | over CED (BC-BC) | cone stress (Pa) | "
-        "solid fraction barrel + cone | steps | wall (s) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "solid fraction barrel + cone | AM volume fraction, out / above | steps | wall (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     tip = result["tip_speed"]["value"]
     for p in result["points"]:
@@ -161,10 +178,13 @@ def markdown_table(result: dict) -> str:
             why = f"skipped: {p['skipped']}" if p.get("skipped") else "not measured (stopped)"
             rows.append(f"| {p['stiffness_divisor']:g} | {speed} | {why} |")
             continue
+        flow = p["die_mass_flow"]
         rows.append(
-            f"| {p['stiffness_divisor']:g} | {speed} | {_number(p['die_mass_flow']['value'])} | "
+            f"| {p['stiffness_divisor']:g} | {speed} | {_number(flow['value'])} | "
             f"{_number(p['piston_pressure'])} | {_number(p['piston_pressure_over_ced'])} | "
             f"{_number(p['cone_stress'])} | {p['solid_fraction_barrel_cone']:.3f} | "
+            f"{_number(flow.get('am_volume_fraction'))} / "
+            f"{_number(flow.get('am_volume_fraction_above'))} | "
             f"{p['steps']} | {p['wall_time_s']:.0f} |"
         )
     return "\n".join(rows)

@@ -51,6 +51,31 @@ def test_extruder_die_has_the_die_meshs_entry_area_length_and_outlet(tmp_path: P
     assert scaled["barrel_diameter_tip"] < die.barrel_diameter < 2 * scaled["barrel_diameter_tip"]
 
 
+def test_die_flow_tells_what_left_from_what_is_above() -> None:
+    """Two AM and six BC spheres above the exit; per frame one BC and then one AM drop
+    below it: the volume that left is the spheres that crossed, whatever their density."""
+    r_am, r_bc, dt = 2e-6, 1e-6, 1e-7
+    radius = np.array([r_am, r_am, *[r_bc] * 6])
+    types = np.array([1, 1, *[2] * 6])
+    frames = []
+    for k in range(5):
+        z = np.full(8, 1e-5)
+        z[2 : 2 + k] = -1e-5  # k BC below the exit by frame k
+        z[: k // 4] = -1e-5  # and one AM from frame 4
+        x = np.zeros((8, 3))
+        x[:, 2] = z
+        frames.append({"x": x, "radius": radius, "type": types, "step": 100 * k})
+    flow = die_curve.die_mass_flow(frames, {"AM": 4000.0, "BC": 1000.0}, dt)
+    v_am, v_bc = r_am**3, r_bc**3
+    assert flow["am_volume_fraction_above"] == pytest.approx(2 * v_am / (2 * v_am + 6 * v_bc))
+    # least squares over the frames: AM volume falls by v_am over 4 frames, BC by 4 v_bc
+    assert flow["am_volume_fraction"] == pytest.approx(
+        np.polyfit(range(5), [0, 0, 0, 0, v_am], 1)[0]
+        / np.polyfit(range(5), [k * v_bc + (k == 4) * v_am for k in range(5)], 1)[0]
+    )
+    assert flow["value"] > 0
+
+
 @pytest.mark.skipif(shutil.which("liggghts") is None, reason="needs LIGGGHTS")
 def test_the_die_passes_less_when_pushed_slower(tmp_path: Path) -> None:
     out = tmp_path / "curve.json"
@@ -84,5 +109,6 @@ def test_the_die_passes_less_when_pushed_slower(tmp_path: Path) -> None:
         assert point["die_mass_flow"]["value"] > 0
         assert point["piston_pressure"] > 0
         assert point["cone_stress"] > 0
+        assert 0.0 <= point["die_mass_flow"]["am_volume_fraction_above"] <= 1.0
     # the piston displaces half the volume per second: the die cannot pass as much
     assert slow["die_mass_flow"]["value"] < 0.8 * fast["die_mass_flow"]["value"]
