@@ -287,6 +287,11 @@ steady_state:
   # of the formulation's: fed at the formulation, a stationary extruder extrudes it.
   # Without it, case C under a starve feed of 0.05 (2026-12-22) balanced its mass while
   # extruding ~6 of the 11 AM particles fed a segment: the extruder kept filling with AM.
+  # A sequential feed (case B) is judged over whole feeding cycles: each half of its
+  # window is rounded up to a whole number of feed.sequential_cycle_segments (20
+  # segments, 2 revolutions, here), so that both halves were fed alike and a banded,
+  # periodic outlet counts as stationary (simulate/steady_state.py window_segments;
+  # snakemake warns at start-up of a case whose window is longer than its run).
   # 0.4: a cohesive paste that fills the channels (its static bed settles at ~0.5).
   min_fill_fraction: 0.4
   fill_tolerance: 0.02

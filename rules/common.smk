@@ -12,7 +12,7 @@ from cathode_dem.simulate import cohesion_criterion
 from cathode_dem.simulate.deck import THERMO_COLUMNS
 from cathode_dem.simulate.runplan import PLAN_CONFIG_KEYS, cluster_request
 from cathode_dem.stage import describe_damage
-from cathode_dem.startup import validate
+from cathode_dem.startup import stop_window_warnings, validate
 from snakemake.exceptions import WorkflowError
 
 try:
@@ -28,6 +28,8 @@ except (ConfigError, cohesion_criterion.CohesionCriterionError) as err:
     sys.stderr.write(f"Configuration error: {err}\n")
     sys.exit(1)
 if workflow.is_main_process:  # not again in every job a cluster executor starts
+    for line in stop_window_warnings(config, CASES):
+        sys.stderr.write(f"Warning: {line}\n")
     sys.stderr.write(
         budget.report(config, PREDICTIONS, TARGETS, workflow.resource_settings.cores)
     )

@@ -6,7 +6,7 @@ import subprocess
 
 import pytest
 from cathode_dem.config import ConfigError
-from cathode_dem.startup import validate
+from cathode_dem.startup import stop_window_warnings, validate
 
 from tests.conftest import ROOT, load_config
 
@@ -423,3 +423,12 @@ def test_impossible_material_stops_snakemake_before_any_job(tmp_path):
         assert not results.exists()
     finally:
         shutil.rmtree(results, ignore_errors=True)
+
+
+def test_a_sequential_case_whose_window_outlasts_the_run_is_warned_of(default_config):
+    cases = validate(default_config)
+    assert stop_window_warnings(default_config, cases) == []  # B: 20 segments of 40
+    _set("feed.sequential_cycle_segments", 25)(default_config)
+    (line,) = stop_window_warnings(default_config, validate(default_config))
+    for text in ("case B", "50 segments", "feed.sequential_cycle_segments = 25", "max_revolutions"):
+        assert text in line, line

@@ -28,7 +28,7 @@ def _segments(flows, am_fraction=0.35, seg_time=1e-3, rng=None, noise=0.0, fill=
     return segs
 
 
-def _check(segs, window=8, flow_tol=0.05, am_tol=0.02):
+def _check(segs, window=8, flow_tol=0.05, am_tol=0.02, feeding="premix", cycle=10):
     cfg = {
         "window_segments": window,
         "flow_tolerance": flow_tol,
@@ -43,6 +43,8 @@ def _check(segs, window=8, flow_tol=0.05, am_tol=0.02):
         "materials": {"density": DENS},
         "segment_time": 1e-3,
         "formulation": {"am_volume_fraction": 0.35},
+        "feeding": feeding,
+        "sequential_cycle_segments": cycle,
     }
     return steady_state.filled_and_stationary(segs, plan)
 
@@ -130,3 +132,20 @@ def test_fill_fraction_counts_particles_between_the_planes():
 
 def test_short_history_is_not_steady():
     assert not _check(_segments([1e-9] * 5))[0]
+
+
+def test_banded_outlet_of_a_sequential_feed_is_judged_over_whole_cycles():
+    # a stationary sequential feed: bands of BC-rich and AM-rich paste leave in turn,
+    # one cycle of 10 segments, the formulation over each cycle
+    bands = [0.2] * 5 + [0.5] * 5
+    segs = []
+    for k in range(40):
+        segs += _segments([1e-9], am_fraction=bands[k % 10])
+    # eight segments as for a premix: the halves caught different bands
+    assert not _check(segs, am_tol=0.05)[0]
+    stationary, metrics = _check(segs, am_tol=0.05, feeding="sequential")
+    assert stationary
+    assert metrics["window_segments"] == 20
+    assert metrics["outlet_am_fraction_change"] < 1e-9
+    assert steady_state.window_segments({"window_segments": 8}, "sequential", 3) == 12
+    assert steady_state.window_segments({"window_segments": 8}, "side_by_side", 3) == 8

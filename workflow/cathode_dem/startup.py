@@ -17,6 +17,7 @@ from cathode_dem import verdicts
 from cathode_dem.cases.table import read_cases
 from cathode_dem.config import ROOT, check_figures, check_semantics, validate_schema
 from cathode_dem.geometry.lab import check_lab_parameters
+from cathode_dem.simulate.steady_state import window_segments
 
 
 def validate(config: dict, root: Path = ROOT) -> list[dict]:
@@ -32,3 +33,26 @@ def validate(config: dict, root: Path = ROOT) -> list[dict]:
     check_figures(config, [c["case"] for c in cases])
     verdicts.load()  # the comparison check's record, read into run.json and the figures
     return cases
+
+
+def stop_window_warnings(config: dict, cases: list[dict]) -> list[str]:
+    """A line for each case whose stop window (``steady_state.window_segments``, whole
+    feeding cycles per half for a sequential feed) is longer than its run: it can only
+    end at ``simulation.max_revolutions``. Not refused: a short run of a few segments
+    (a test, a benchmark) is a choice, and ``run.json`` says how it ended."""
+    sim = config["simulation"]
+    cycle = config["feed"]["sequential_cycle_segments"]
+    lines = []
+    for case in cases:
+        window = window_segments(config["steady_state"], case["feeding"], cycle)
+        revolutions = window * sim["segment_revolutions"]
+        if revolutions > sim["max_revolutions"] * (1.0 + 1e-9):
+            lines.append(
+                f"case {case['case']} ({case['feeding']} feed) cannot stop on a steady "
+                f"state: its window of {window} segments ({revolutions:g} revolutions; "
+                f"steady_state.window_segments = {config['steady_state']['window_segments']}"
+                f", feed.sequential_cycle_segments = {cycle}) is longer than the run "
+                f"(simulation.max_revolutions = {sim['max_revolutions']:g}); it will end "
+                "at max_revolutions"
+            )
+    return lines

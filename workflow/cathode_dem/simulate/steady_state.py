@@ -7,6 +7,8 @@ the segment records the run control keeps in ``progress.json``.
 
 from __future__ import annotations
 
+import math
+
 from cathode_dem.simulate import materials, runplan
 from cathode_dem.vocabulary import PARTICLE_TYPES
 
@@ -16,10 +18,22 @@ def filled(fill_fraction: float, criterion: dict) -> bool:
     return fill_fraction >= criterion["min_fill_fraction"]
 
 
+def window_segments(criterion: dict, feeding: str, cycle_segments: int) -> int:
+    """Segments the stop criterion looks back over: ``window_segments``; for a
+    sequential feed each half rounded up to whole feeding cycles, so that both halves
+    were fed alike and the window at the formulation (a periodic, banded outlet is
+    stationary; two halves that caught different bands are not unlike)."""
+    window = criterion["window_segments"]
+    if feeding != "sequential":
+        return window
+    return 2 * cycle_segments * math.ceil((window // 2) / cycle_segments)
+
+
 def filled_and_stationary(segments: list[dict], plan: dict) -> tuple[bool, dict]:
     """Is the extruder filled, and are its fill level and outlet stationary?
 
-    Over the last ``window_segments`` (split in two halves): every segment's fill
+    Over the last ``window_segments`` (split in two halves; :func:`window_segments`
+    for a sequential feed): every segment's fill
     fraction is at least ``min_fill_fraction``, the mean fill of the halves differs
     by at most ``fill_tolerance`` (absolute), the outlet mass flow by at most
     ``flow_tolerance`` (relative to the mean) and the outlet AM volume fraction by
@@ -36,7 +50,7 @@ def filled_and_stationary(segments: list[dict], plan: dict) -> tuple[bool, dict]
     cfg = plan["steady_state"]
     densities = plan["materials"]["density"]
     segment_time = plan["segment_time"]
-    window = cfg["window_segments"]
+    window = window_segments(cfg, plan["feeding"], plan["sequential_cycle_segments"])
     metrics: dict = {"window_segments": window, "segments_available": len(segments)}
     if len(segments) < window or window < 2:
         return False, metrics
