@@ -26,3 +26,16 @@ def test_zones_and_crossings() -> None:
     assert feed_balance.zone_counts(after, z_cut, z_outlet) == [2, 1, 1]
     assert feed_balance.crossings(before, after, z_cut) == (0, 1)
     assert feed_balance.crossings(after, before, z_cut) == (1, 0)
+
+
+def test_composition_by_zone() -> None:
+    # z: layer above 3, screws 2-3, die cone 0-2, tube below 0; AM radius 2, BC 1
+    dump = _dump([1, 2, 3, 4, 5, 6], [4.0, 2.5, 2.5, 1.0, 1.0, -1.0])
+    dump["type"] = np.array([2, 1, 2, 2, 2, 1])
+    dump["radius"] = np.array([1.0, 2.0, 1.0, 1.0, 1.0, 2.0])
+    zones = feed_balance.composition(dump, 3.0, 2.0, 0.0)
+    assert zones == [(0, 0.0), (1, 8.0 / 9.0), (0, 0.0), (1, 1.0)]
+    empty = feed_balance.composition(
+        _dump([1], [4.0]) | {"type": np.array([2]), "radius": np.ones(1)}, 3.0, 2.0, 0.0
+    )
+    assert empty[1] == (0, None)
