@@ -37,9 +37,13 @@ ZONES = ("layer", "barrel and die", "tube")
 COMPOSITION_ZONES = ("layer", "screws", "die cone", "tube")
 
 
-def zone_of(z: np.ndarray, z_cut: float, z_outlet: float) -> np.ndarray:
-    """0 above the cut plane, 1 between it and the outlet, 2 below the outlet."""
-    return np.where(z > z_cut, 0, np.where(z >= z_outlet, 1, 2))
+def zone_of(z: np.ndarray, z_cut: float, *lower: float) -> np.ndarray:
+    """0 above the cut plane, then one more for each of the ``lower`` planes (given top
+    down) that a particle is below: (z_cut, z_outlet) gives the layer, barrel and die, tube."""
+    zone = (z <= z_cut).astype(int)
+    for plane in lower:
+        zone += z < plane
+    return zone
 
 
 def zone_counts(dump: dict, z_cut: float, z_outlet: float) -> list[int]:
@@ -49,8 +53,7 @@ def zone_counts(dump: dict, z_cut: float, z_outlet: float) -> list[int]:
 
 def composition(dump: dict, z_cut: float, z_die_top: float, z_outlet: float) -> list[tuple]:
     """Per composition zone: (AM particles, AM share of the solid volume or None)."""
-    z = dump["x"][:, 2]
-    zone = np.where(z > z_cut, 0, np.where(z >= z_die_top, 1, np.where(z >= z_outlet, 2, 3)))
+    zone = zone_of(dump["x"][:, 2], z_cut, z_die_top, z_outlet)
     volume = dump["radius"] ** 3
     am = dump["type"] == ATOM_TYPES["AM"]
     out = []

@@ -21,8 +21,8 @@ def filled(fill_fraction: float, criterion: dict) -> bool:
 def window_segments(criterion: dict, feeding: str, cycle_segments: int) -> int:
     """Segments the stop criterion looks back over: ``window_segments``; for a
     sequential feed each half rounded up to whole feeding cycles, so that both halves
-    were fed alike and the window at the formulation (a periodic, banded outlet is
-    stationary; two halves that caught different bands are not unlike)."""
+    were fed alike and the whole window at the formulation (a periodic, banded outlet
+    is stationary, though two halves that caught different bands would differ)."""
     window = criterion["window_segments"]
     if feeding != "sequential":
         return window
@@ -32,8 +32,7 @@ def window_segments(criterion: dict, feeding: str, cycle_segments: int) -> int:
 def filled_and_stationary(segments: list[dict], plan: dict) -> tuple[bool, dict]:
     """Is the extruder filled, and are its fill level and outlet stationary?
 
-    Over the last ``window_segments`` (split in two halves; :func:`window_segments`
-    for a sequential feed): every segment's fill
+    Over the last :func:`window_segments` (split in two halves): every segment's fill
     fraction is at least ``min_fill_fraction``, the mean fill of the halves differs
     by at most ``fill_tolerance`` (absolute), the outlet mass flow by at most
     ``flow_tolerance`` (relative to the mean) and the outlet AM volume fraction by
