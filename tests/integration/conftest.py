@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
+import signal
 import subprocess
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -67,9 +70,12 @@ def smoke_study(tmp_path_factory) -> Path:
     return workdir
 
 
-def start_snakemake(repo: Path, cores: str = "1") -> subprocess.Popen:
-    """Snakemake making ``TARGET`` of the smoke study in ``repo``, in a session of its own."""
-    return subprocess.Popen(
+@contextlib.contextmanager
+def running_snakemake(repo: Path, cores: str = "1") -> Iterator[subprocess.Popen]:
+    """Snakemake making ``TARGET`` of the smoke study in ``repo``, in a session of its own;
+    it is killed with all its jobs when the block is left, so that a failed or timed-out
+    test does not leave a simulation loading the tests after it."""
+    proc = subprocess.Popen(
         [str(SNAKEMAKE), "--cores", cores, *SMOKE, "--", TARGET],
         cwd=repo,
         stdout=subprocess.PIPE,
@@ -77,6 +83,12 @@ def start_snakemake(repo: Path, cores: str = "1") -> subprocess.Popen:
         text=True,
         start_new_session=True,
     )
+    try:
+        yield proc
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=60)
 
 
 def liggghts_pids(workdir: Path) -> list[int]:

@@ -32,8 +32,8 @@ from tests.integration.conftest import (
     copy_workflow,
     finished_segments,
     liggghts_pids,
+    running_snakemake,
     snakemake,
-    start_snakemake,
 )
 
 pytestmark = [pytest.mark.integration, pytest.mark.liggghts]
@@ -130,45 +130,46 @@ After = Callable[[Path], None] | None
 
 
 def _kill_liggghts(repo: Path) -> After:
-    proc = start_snakemake(repo)
-    _mid_segment(repo, proc)
-    for pid in liggghts_pids(repo / WORK):
-        os.kill(pid, signal.SIGKILL)
-    output = proc.communicate(timeout=300)[0]
-    assert proc.returncode == 1, output[-3000:]
-    assert "LIGGGHTS failed in segment" in output and "work/logs/segment_" in output
-    _assert_none_left(repo, time.monotonic())
+    with running_snakemake(repo) as proc:
+        _mid_segment(repo, proc)
+        for pid in liggghts_pids(repo / WORK):
+            os.kill(pid, signal.SIGKILL)
+        output = proc.communicate(timeout=300)[0]
+        assert proc.returncode == 1, output[-3000:]
+        assert "LIGGGHTS failed in segment" in output and "work/logs/segment_" in output
+        _assert_none_left(repo, time.monotonic())
     return None
 
 
 def _stop_group(signum: int) -> Callable[[Path], After]:
     def stop(repo: Path) -> After:
-        proc = start_snakemake(repo)  # in a session of its own: its process group is the terminal's
-        _mid_segment(repo, proc)
-        os.killpg(proc.pid, signum)
-        stopped = time.monotonic()
-        _assert_none_left(repo, stopped)
-        output = proc.communicate(timeout=60)[0]
-        assert proc.returncode == 1, output[-3000:]
-        assert f"received {signal.Signals(signum).name}" in output
-        assert not (repo / TARGET).exists()
+        # snakemake runs in a session of its own: its process group is the terminal's
+        with running_snakemake(repo) as proc:
+            _mid_segment(repo, proc)
+            os.killpg(proc.pid, signum)
+            stopped = time.monotonic()
+            _assert_none_left(repo, stopped)
+            output = proc.communicate(timeout=60)[0]
+            assert proc.returncode == 1, output[-3000:]
+            assert f"received {signal.Signals(signum).name}" in output
+            assert not (repo / TARGET).exists()
         return None
 
     return stop
 
 
 def _sigterm_to_snakemake_alone(repo: Path) -> After:
-    proc = start_snakemake(repo)
-    _mid_segment(repo, proc)
-    os.kill(proc.pid, signal.SIGTERM)
-    output = proc.communicate(timeout=600)[0]
-    assert proc.returncode == 1, output[-3000:]
-    assert "At least one job did not complete successfully" in output
-    assert "Will exit after finishing currently running jobs" in output
-    # ... and yet the simulation that was running ran to its end and is complete
-    done = read_json(repo / TARGET)
-    assert done["segments"] == len(finished_segments(repo / WORK / "progress.json"))
-    finished = (repo / TARGET).stat().st_mtime_ns
+    with running_snakemake(repo) as proc:
+        _mid_segment(repo, proc)
+        os.kill(proc.pid, signal.SIGTERM)
+        output = proc.communicate(timeout=600)[0]
+        assert proc.returncode == 1, output[-3000:]
+        assert "At least one job did not complete successfully" in output
+        assert "Will exit after finishing currently running jobs" in output
+        # ... and yet the simulation that was running ran to its end and is complete
+        done = read_json(repo / TARGET)
+        assert done["segments"] == len(finished_segments(repo / WORK / "progress.json"))
+        finished = (repo / TARGET).stat().st_mtime_ns
 
     def not_run_again(repo: Path) -> None:
         assert (repo / TARGET).stat().st_mtime_ns == finished
@@ -178,40 +179,40 @@ def _sigterm_to_snakemake_alone(repo: Path) -> After:
 
 def _sigkill_to_snakemake(repo: Path) -> After:
     work = repo / WORK
-    proc = start_snakemake(repo)
-    _mid_segment(repo, proc)
-    os.kill(proc.pid, signal.SIGKILL)
-    killed = time.monotonic()
-    # the work folder's lock is let go only once no mpirun or LIGGGHTS is left
-    with open(work / ".lock", "a") as lock:
-        while True:
-            try:
-                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                assert time.monotonic() < killed + SURVIVAL_LIMIT, "the lock was never let go"
-                time.sleep(0.01)
-                continue
-            left = _working_in(work)
-            before = _files(work)
-            fcntl.flock(lock, fcntl.LOCK_UN)
-            break
-    assert not left, f"the work folder was unlocked while {left} still ran in it"
-    _assert_none_left(repo, killed)
-    proc.communicate(timeout=60)
-    time.sleep(max(0.0, killed + SURVIVAL_LIMIT - time.monotonic()))
-    assert _files(work) == before, "files of the work folder changed after it was let go"
+    with running_snakemake(repo) as proc:
+        _mid_segment(repo, proc)
+        os.kill(proc.pid, signal.SIGKILL)
+        killed = time.monotonic()
+        # the work folder's lock is let go only once no mpirun or LIGGGHTS is left
+        with open(work / ".lock", "a") as lock:
+            while True:
+                try:
+                    fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except BlockingIOError:
+                    assert time.monotonic() < killed + SURVIVAL_LIMIT, "the lock was never let go"
+                    time.sleep(0.01)
+                    continue
+                left = _working_in(work)
+                before = _files(work)
+                fcntl.flock(lock, fcntl.LOCK_UN)
+                break
+        assert not left, f"the work folder was unlocked while {left} still ran in it"
+        _assert_none_left(repo, killed)
+        proc.communicate(timeout=60)
+        time.sleep(max(0.0, killed + SURVIVAL_LIMIT - time.monotonic()))
+        assert _files(work) == before, "files of the work folder changed after it was let go"
     return None
 
 
 def _sigkill_to_everything(repo: Path) -> After:
-    proc = start_snakemake(repo)
-    _mid_segment(repo, proc)
-    for pid, _ in _run_processes(repo):
-        os.kill(pid, signal.SIGKILL)
-    proc.communicate(timeout=60)
-    _assert_none_left(repo, time.monotonic())
-    segments = finished_segments(repo / WORK / "progress.json")
-    assert recorded_restart_defect(repo / WORK, segments[-1]) is None
+    with running_snakemake(repo) as proc:
+        _mid_segment(repo, proc)
+        for pid, _ in _run_processes(repo):
+            os.kill(pid, signal.SIGKILL)
+        proc.communicate(timeout=60)
+        _assert_none_left(repo, time.monotonic())
+        segments = finished_segments(repo / WORK / "progress.json")
+        assert recorded_restart_defect(repo / WORK, segments[-1]) is None
     return None
 
 

@@ -20,8 +20,8 @@ from tests.integration.conftest import (
     copy_workflow,
     finished_segments,
     liggghts_pids,
+    running_snakemake,
     snakemake,
-    start_snakemake,
 )
 
 pytestmark = [pytest.mark.integration, pytest.mark.liggghts]
@@ -50,15 +50,15 @@ def _resumed_and_complete(repo: Path, before: list[dict]) -> None:
 def test_sigterm_to_snakemake_then_rerun_incomplete(tmp_path):
     """SIGTERM to snakemake and its jobs, as a scheduler or Ctrl-C delivers it."""
     repo = copy_workflow(tmp_path)
-    proc = start_snakemake(repo)
-    _wait_for_segments(repo, proc, 2)
-    os.killpg(proc.pid, signal.SIGTERM)
-    proc.communicate(timeout=120)
     work = repo / "results/smoke/sim/C/work"
-    deadline = time.monotonic() + 30
-    while liggghts_pids(work) and time.monotonic() < deadline:
-        time.sleep(0.5)
-    assert not liggghts_pids(work), "LIGGGHTS kept running after snakemake stopped"
+    with running_snakemake(repo) as proc:
+        _wait_for_segments(repo, proc, 2)
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.communicate(timeout=120)
+        deadline = time.monotonic() + 30
+        while liggghts_pids(work) and time.monotonic() < deadline:
+            time.sleep(0.5)
+        assert not liggghts_pids(work), "LIGGGHTS kept running after snakemake stopped"
     before = finished_segments(work / "progress.json")
     assert not (repo / TARGET).exists()
     snakemake(repo, "--cores", "1", *SMOKE, "--rerun-incomplete", "--", TARGET)
@@ -67,15 +67,15 @@ def test_sigterm_to_snakemake_then_rerun_incomplete(tmp_path):
 
 def test_sigkill_to_snakemake_then_unlock_and_rerun(tmp_path):
     repo = copy_workflow(tmp_path)
-    proc = start_snakemake(repo)
-    _wait_for_segments(repo, proc, 2)
-    os.kill(proc.pid, signal.SIGKILL)  # snakemake only: its job becomes an orphan
-    proc.communicate(timeout=60)
     work = repo / "results/smoke/sim/C/work"
-    deadline = time.monotonic() + 30
-    while liggghts_pids(work) and time.monotonic() < deadline:
-        time.sleep(0.5)
-    assert not liggghts_pids(work), "the orphaned run did not stop its LIGGGHTS"
+    with running_snakemake(repo) as proc:
+        _wait_for_segments(repo, proc, 2)
+        os.kill(proc.pid, signal.SIGKILL)  # snakemake only: its job becomes an orphan
+        proc.communicate(timeout=60)
+        deadline = time.monotonic() + 30
+        while liggghts_pids(work) and time.monotonic() < deadline:
+            time.sleep(0.5)
+        assert not liggghts_pids(work), "the orphaned run did not stop its LIGGGHTS"
     before = finished_segments(work / "progress.json")
     snakemake(repo, "--unlock", *SMOKE)
     snakemake(repo, "--cores", "1", *SMOKE, "--rerun-incomplete", "--", TARGET)

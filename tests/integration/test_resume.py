@@ -3,17 +3,16 @@
 import json
 import os
 import signal
-import subprocess
 import time
 
 import pytest
 
 from tests.integration.conftest import (
-    SNAKEMAKE,
     TARGET,
     copy_workflow,
     finished_segments,
     liggghts_pids,
+    running_snakemake,
     snakemake,
 )
 
@@ -24,25 +23,19 @@ def test_sigkill_to_liggghts_resumes_from_last_segment(tmp_path):
     repo = copy_workflow(tmp_path)
     work = repo / "results/smoke/sim/C/work"
     progress = work / "progress.json"
-    proc = subprocess.Popen(
-        [str(SNAKEMAKE), "--cores", "1", "--configfile", "config/smoke.yaml", "--", TARGET],
-        cwd=repo,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-    deadline = time.monotonic() + 600
-    killed = None
-    while time.monotonic() < deadline and proc.poll() is None:
-        done = finished_segments(progress)
-        pids = liggghts_pids(work)
-        if len(done) >= 2 and pids:
-            killed = len(done)
-            for pid in pids:
-                os.kill(pid, signal.SIGKILL)
-            break
-        time.sleep(0.2)
-    output = proc.communicate(timeout=300)[0]
+    with running_snakemake(repo) as proc:
+        deadline = time.monotonic() + 600
+        killed = None
+        while time.monotonic() < deadline and proc.poll() is None:
+            done = finished_segments(progress)
+            pids = liggghts_pids(work)
+            if len(done) >= 2 and pids:
+                killed = len(done)
+                for pid in pids:
+                    os.kill(pid, signal.SIGKILL)
+                break
+            time.sleep(0.2)
+        output = proc.communicate(timeout=300)[0]
     assert killed is not None, f"never saw two segments and a running LIGGGHTS:\n{output[-3000:]}"
     assert proc.returncode != 0, "snakemake should report the killed simulation"
     assert "LIGGGHTS failed in segment" in output
