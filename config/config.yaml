@@ -222,6 +222,10 @@ feed:
   # screws from their tip. null (no crammer) until the pressure is argued: measured on
   # case C (docs/model.md, "Two feeds tried against it"), 2 leaves the screws unfed as
   # the layer's own weight does, 20 and 100 keep BC entering and compact the paste.
+  # Read back through Rumpf's relation, each contact of the pressed layer carries this
+  # many pull-off forces; start-up refuses a value whose Hertz overlap at that force
+  # passes limits.max_overlap_over_radius (budget.check: at the default's reduction
+  # ~790 for the low cohesion set, ~29 for the high one).
   crammer_pressure_over_strength: null
   packing_fraction: 0.55
   velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat

@@ -253,8 +253,7 @@ properties:
       crammer_pressure_over_strength:
         type: [number, "null"]
         exclusiveMinimum: 0
-        maximum: 100
-        description: the feed layer pressed on the screws at this many times the paste's tensile strength; null for none
+        description: the feed layer pressed on the screws at this many times the paste's tensile strength; null for none (bounded by the contact overlap it makes, limits.max_overlap_over_radius)
       prefill:
         type: object
         additionalProperties: false

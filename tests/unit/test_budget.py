@@ -80,6 +80,14 @@ REFUSED = {
             "limits.max_overlap_over_radius",
         ],
     ),
+    "a crammer that presses contacts deep into each other": (
+        {"feed": {"crammer_pressure_over_strength": 1000.0}},
+        [
+            "feed.crammer_pressure_over_strength = 1000.0",
+            "crammer overlap",
+            "limits.max_overlap_over_radius",
+        ],
+    ),
     "density factor makes the time step absurd": (
         {"reductions": {"density_factor": 1.0e6}},
         ["reductions.density_factor = 1000000.0", "limits."],

@@ -52,3 +52,25 @@ def test_bond_number_is_the_pull_off_force_over_the_lighter_weight(reduced_mater
     assert g["bond_number_pull_off_over_weight"] == pytest.approx(force / weight)
     # no cohesion between AM particles: no Bond number to speak of
     assert _groups(sim, ("AM", "AM"))["bond_number_pull_off_over_weight"] == 0.0
+
+
+def test_a_crammer_at_a_multiple_of_the_strength_loads_each_contact_that_many_pull_offs(
+    reduced_materials,
+):
+    """Rumpf's relation read both ways: a packing pressed at k times its tensile strength
+    carries k pull-off forces per contact, so the overlap is the Hertz overlap at that force."""
+    sim = reduced_materials(stiffness_divisor=1e6, gravity_factor=1e-3)
+    assert _groups(sim)["crammer_overlap_over_radius"] is None
+    packing, coordination, d = 0.55, 3.0, sim.diameter["BC"]
+    pull_off = _groups(sim)["pull_off_force"]
+    strength = materials.rumpf_strength(packing, coordination, pull_off, d)
+    pressed = [
+        groups.pair_groups(
+            sim, "BC", "BC", 4e-3, 0.02, 100.0, (k * strength, packing, coordination)
+        )["crammer_overlap_over_radius"]
+        for k in (100.0, 800.0)
+    ]
+    r_star = sim.radius["BC"] / 2.0
+    e_star = sim.e_star("BC", "BC")
+    assert pressed[0] == pytest.approx(materials.hertz_overlap(100.0 * pull_off, e_star, r_star))
+    assert pressed[1] / pressed[0] == pytest.approx(8.0 ** (2 / 3))

@@ -115,6 +115,17 @@ def test_cohesion_overlap_balances_hertz_and_liggghts_sjkr():
     )
 
 
+def test_hertz_overlap_inverts_the_hertz_force():
+    e_star, r_star, delta = 3e5, 1.25e-6, 0.07 * 1.25e-6
+    force = 4.0 / 3.0 * e_star * math.sqrt(r_star) * delta**1.5
+    assert materials.hertz_overlap(force, e_star, r_star) == pytest.approx(0.07)
+
+
+def test_rumpf_contact_force_inverts_the_rumpf_strength():
+    force = materials.rumpf_contact_force(2.0, 0.55, 3.0, 5e-6)
+    assert materials.rumpf_strength(0.55, 3.0, force, 5e-6) == pytest.approx(2.0)
+
+
 def test_pull_off_force_is_the_largest_net_attraction():
     ced, e_star, ri, rj = 5e3, 3e5, 2.5e-6, 2.5e-6
     r_star = ri * rj / (ri + rj)

@@ -71,6 +71,7 @@ _OVERLAP_KEYS = (
     "cohesion",
     "formulation.components",
     "feed",
+    "cohesion_criterion.coordination_number",
     "geometry",
     "simulation.gravity",
 )

@@ -24,12 +24,20 @@ GROUP_PAIRS = (("AM", "AM"), ("AM", "BC"), ("BC", "BC"), ("BC", "wall"))
 
 
 def pair_groups(
-    sim, a: str, b: str, tip_speed: float, feed_speed: float, shear_rate: float
+    sim,
+    a: str,
+    b: str,
+    tip_speed: float,
+    feed_speed: float,
+    shear_rate: float,
+    packing_stress: tuple[float, float, float] | None = None,
 ) -> dict:
     """Dimensionless groups of one contact pair (wall: a flat of infinite radius and mass).
 
     Weight, density and size are those of the lighter partner, the one cohesion must
     hold; the velocity scale is the flight-tip speed of the modelled screws.
+    ``packing_stress`` (pressure, solid fraction, coordination number), where a crammer
+    presses the feed, gives the overlap of a contact carrying the packing's mean force.
     """
     r = {k: sim.radius[k] for k in (a, b) if k != "wall"}
     light = min(r, key=lambda k: materials.sphere_mass(sim.density[k], r[k]))
@@ -58,25 +66,48 @@ def pair_groups(
         "impact_overlap_over_radius_at_feed_speed": materials.impact_overlap(
             rho, radius, es, feed_speed
         ),
+        "crammer_overlap_over_radius": None
+        if packing_stress is None
+        else materials.hertz_overlap(
+            materials.rumpf_contact_force(*packing_stress, 2.0 * radius), es, r_star
+        ),
     }
 
 
-def reduction_report(config: dict, sim, geometry: dict, omega: float, feed_speed: float) -> dict:
+def reduction_report(
+    config: dict,
+    sim,
+    geometry: dict,
+    omega: float,
+    feed_speed: float,
+    crammer_pressure: float | None = None,
+) -> dict:
     """What this preset reduced against the physical system, and the groups that govern the flow.
 
     The velocity scale is the flight-tip speed at the cut (widest modelled) end of the
     screws, the shear rate that speed over the channel depth there. The pull-off force
     is the cohesion scale (Bond number, cohesive inertial number with the cohesive
-    pressure F / d^2). ``omega`` is the screws' angular speed (rad/s). Measured
-    overlaps are added by the run.
+    pressure F / d^2). ``omega`` is the screws' angular speed (rad/s);
+    ``crammer_pressure`` (Pa) the crammer's on a full feed layer, at the feed's packing
+    and the cohesion criterion's coordination number. Measured overlaps are added by
+    the run.
     """
     phys = config["materials"]
     scaled = geometry["scaled"]
     tip_radius = 0.5 * scaled["screw_tip_diameter_cut"]
     tip_speed = omega * tip_radius
     shear_rate = tip_speed / max(scaled["channel_depth_cut"], 1e-12)
+    packing_stress = (
+        None
+        if crammer_pressure is None
+        else (
+            crammer_pressure,
+            config["feed"]["packing_fraction"],
+            config["cohesion_criterion"]["coordination_number"],
+        )
+    )
     groups = {
-        f"{a}-{b}": pair_groups(sim, a, b, tip_speed, feed_speed, shear_rate)
+        f"{a}-{b}": pair_groups(sim, a, b, tip_speed, feed_speed, shear_rate, packing_stress)
         for a, b in GROUP_PAIRS
     }
     return {

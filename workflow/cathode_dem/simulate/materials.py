@@ -259,6 +259,19 @@ def rumpf_strength(
     return solid_fraction * coordination * pull_off / (math.pi * diameter**2)
 
 
+def rumpf_contact_force(
+    pressure: float, solid_fraction: float, coordination: float, diameter: float
+) -> float:
+    """The mean contact force in a packing under ``pressure``: Rumpf's relation read the
+    other way, pi d^2 pressure / (phi Z) (N)."""
+    return math.pi * diameter**2 * pressure / (solid_fraction * coordination)
+
+
+def hertz_overlap(force: float, e_star: float, r_star: float) -> float:
+    """Overlap over R* of a Hertz contact pressed by ``force``: F = (4/3) E* sqrt(R*) delta^1.5."""
+    return (0.75 * force / (e_star * r_star**2)) ** (2.0 / 3.0)
+
+
 def impact_overlap(density: float, radius: float, e_star: float, velocity: float) -> float:
     """Peak Hertz overlap over reduced radius of two equal spheres meeting at ``velocity``."""
     r_star = radius / 2.0

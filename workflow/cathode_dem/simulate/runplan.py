@@ -265,6 +265,7 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
             geometry,
             times_revolutions_per_second(2.0 * math.pi, rpm),
             max(f["velocity"] for f in feed.values()),
+            None if crammer is None else crammer["pressure"],
         ),
     }
     plan["reductions"]["initial_state"] = initial_state_record(plan["prefill"])
