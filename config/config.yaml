@@ -227,6 +227,17 @@ feed:
   # passes limits.max_overlap_over_radius (budget.check: at the default's reduction
   # ~790 for the low cohesion set, ~29 for the high one).
   crammer_pressure_over_strength: null
+  # Hold the fed composition at the formulation (runplan.segment_feed): after each
+  # segment, AM's share of the solid volume fed so far is compared with the
+  # formulation's; more than this above it, the next segment offers only BC, more
+  # than this below, only AM (premix and side-by-side feeds; a sequential feed keeps
+  # its schedule). The lab's gravimetric feeders deliver the formulation's ratio;
+  # a flood feed offering both does not (a BC sphere finds a hole in a full layer
+  # where an AM sphere does not: case A's flood feed took in 0-1 AM against 1445-2595
+  # BC a segment once its layer was full, docs/model.md). 0.02: well inside the
+  # steady state's am_fraction_tolerance (0.05), so the feed alone never moves the
+  # outflow out of it. null: both powders offered in every segment.
+  hold_formulation_within: null
   packing_fraction: 0.55
   velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat
   # One insertion batch fills at most this share of the inlet block's open part. 0.2:

@@ -254,6 +254,11 @@ properties:
         type: [number, "null"]
         exclusiveMinimum: 0
         description: the feed layer pressed on the screws at this many times the paste's tensile strength; null for none (bounded by the contact overlap it makes, limits.max_overlap_over_radius)
+      hold_formulation_within:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        maximum: 0.5
+        description: a simultaneous feed offers only the powder that is behind once AM's share of the solid volume fed so far is more than this off the formulation's; null to offer both always
       prefill:
         type: object
         additionalProperties: false

@@ -52,6 +52,42 @@ def test_sequential_feeds_bc_first_then_am():
     assert feed_schedule("premix", 3, 10, 0.35) == (1, 1)
 
 
+def _fed(plan, am_volume, bc_volume):
+    """A segment record that took in these solid volumes of AM and BC."""
+    dens = plan["materials"]["density"]
+    return {"mass_in": {"AM": am_volume * dens["AM"], "BC": bc_volume * dens["BC"]}}
+
+
+@pytest.mark.parametrize("feeding", ["premix", "side_by_side"])
+def test_held_feed_offers_only_the_powder_that_is_behind(default_config, plan_geometry, feeding):
+    default_config["feed"]["hold_formulation_within"] = 0.02
+    plan = _plan(default_config, plan_geometry, feeding)
+    phi = plan["formulation"]["am_volume_fraction"]
+    assert runplan.segment_feed(plan, 0, []) == (1, 1)  # nothing fed yet
+    # BC ran ahead (a full layer takes BC where AM finds no hole): only AM next
+    assert runplan.segment_feed(plan, 5, [_fed(plan, 0.0, 1.0), _fed(plan, phi, 0.0)]) == (1, 0)
+    assert runplan.segment_feed(plan, 5, [_fed(plan, 1.0, 1.0)]) == (0, 1)
+    # within the tolerance both; at its edge still both, past it one
+    assert runplan.segment_feed(plan, 5, [_fed(plan, phi + 0.019, 1 - phi - 0.019)]) == (1, 1)
+    assert runplan.segment_feed(plan, 5, [_fed(plan, phi - 0.021, 1 - phi + 0.021)]) == (1, 0)
+    # the whole history counts, not the last segment alone
+    history = [_fed(plan, phi, 1 - phi)] * 9 + [_fed(plan, 0.0, 1.0)]
+    assert runplan.segment_feed(plan, 10, history) == (1, 0)
+    assert runplan.segment_feed(plan, 10, history[:9] + [_fed(plan, 0.0, 0.05)]) == (1, 1)
+
+
+def test_held_feed_leaves_the_sequential_schedule_and_an_unheld_feed_alone(
+    default_config, plan_geometry
+):
+    ahead = [_fed(_plan(default_config, plan_geometry, "premix"), 1.0, 0.0)]
+    assert runplan.segment_feed(_plan(default_config, plan_geometry, "premix"), 1, ahead) == (1, 1)
+    default_config["feed"]["hold_formulation_within"] = 0.02
+    plan = _plan(default_config, plan_geometry, "sequential")
+    cycle, phi = plan["sequential_cycle_segments"], plan["formulation"]["am_volume_fraction"]
+    for k in range(2 * cycle):
+        assert runplan.segment_feed(plan, k, ahead) == feed_schedule("sequential", k, cycle, phi)
+
+
 def test_time_step_is_fraction_of_rayleigh_time(default_config, plan_geometry):
     plan = _plan(default_config, plan_geometry, "premix")
     fraction = default_config["simulation"]["rayleigh_fraction"]

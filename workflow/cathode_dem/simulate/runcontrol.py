@@ -219,7 +219,7 @@ class CaseRun:
     def run_segment(self, index: int, progress: dict) -> SegmentResult:
         """Run segment ``index`` (resuming from ``index - 1``) and record it."""
         plan = self.plan
-        feed_am, feed_bc = runplan.segment_feed(plan, index)
+        feed_am, feed_bc = runplan.segment_feed(plan, index, progress["segments"])
         upto = (index + 1) * plan["segment_steps"]
         restart_out = f"restart/segment_{index:05d}.restart"
         dump_out = f"dumps/segment_{index:05d}.dump"

@@ -66,14 +66,32 @@ def feed_schedule(strategy: str, segment: int, cycle_segments: int, am_volume_fr
     return (0, 1) if segment % cycle_segments < n_bc else (1, 0)
 
 
-def segment_feed(plan: dict, segment: int) -> tuple[int, int]:
-    """Which powders ``segment`` of the plan's case feeds: (feed_am, feed_bc) as 0/1."""
-    return feed_schedule(
+def segment_feed(plan: dict, segment: int, before: list[dict] | None = None) -> tuple[int, int]:
+    """Which powders ``segment`` of the plan's case feeds: (feed_am, feed_bc) as 0/1.
+
+    The strategy's schedule (``feed_schedule``). Under ``feed.hold_formulation_within``
+    a simultaneous feed (premix, side by side) also holds back the powder that is ahead:
+    when AM's share of the solid volume fed in the segments ``before`` this one is more
+    than that above the formulation's, the segment offers only BC; more than that
+    below, only AM. So a flood feed whose powders do not enter alike (a BC sphere finds
+    a hole in a full layer where an AM sphere does not) still takes in the formulation,
+    as the lab's gravimetric feeders deliver it. A sequential feed keeps its schedule.
+    """
+    am, bc = feed_schedule(
         plan["feeding"],
         segment,
         plan["sequential_cycle_segments"],
         plan["formulation"]["am_volume_fraction"],
     )
+    hold = plan.get("feed_hold_formulation_within")
+    if hold is None or plan["feeding"] == "sequential" or before is None:
+        return am, bc
+    fed = {t: sum(s["mass_in"][t] for s in before) for t in PARTICLE_TYPES}
+    share = materials.am_volume_fraction_of(fed, plan["materials"]["density"])
+    target = plan["formulation"]["am_volume_fraction"]
+    if share is None or abs(share - target) <= hold:
+        return am, bc
+    return (0, bc) if share > target else (am, 0)
 
 
 def times_revolutions_per_second(value: float, rpm: float) -> float:
@@ -210,6 +228,7 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
         "feed_inlet_base": feed_cfg["inlet_base"],
         "feed_lid_z": lid_z,
         "feed_crammer": crammer,
+        "feed_hold_formulation_within": feed_cfg.get("hold_formulation_within"),
         "feed_layer_volume": feed_layer.layer_volume(feed_cfg, geometry, layer_top),
         "filament_volume": geometry["volumes"]["filament_volume"],
         # the modelled free volume (barrel and die less the screws) lies between these planes

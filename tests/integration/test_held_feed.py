@@ -1,0 +1,51 @@
+"""The held feed (``feed.hold_formulation_within``) in real LIGGGHTS: a segment that
+holds a powder back takes none of it in, and every segment's choice is the one the
+rule makes from what was fed before it."""
+
+import json
+
+import pytest
+from cathode_dem.simulate import runplan
+
+from tests.integration.conftest import copy_workflow, snakemake
+
+pytestmark = [pytest.mark.integration, pytest.mark.liggghts]
+
+CASE = "results/smoke/sim/A"
+
+#: The smoke preset's premix, held so tightly that any unequal intake holds a powder back.
+OVERLAY = """\
+feed: {hold_formulation_within: 0.001}
+steady_state: {window_segments: 6}
+"""
+
+
+def test_held_powder_is_not_fed_and_the_choice_follows_what_was_fed(tmp_path):
+    repo = copy_workflow(tmp_path)
+    (repo / "held.yaml").write_text(OVERLAY)
+    snakemake(
+        repo,
+        "--cores",
+        "1",
+        "--configfile",
+        "config/smoke.yaml",
+        "held.yaml",
+        "--",
+        f"{CASE}/run.json",
+    )
+    run = json.loads((repo / CASE / "run.json").read_text())
+    plan = json.loads((repo / CASE / "plan.json").read_text())
+    assert run["feed_hold_formulation_within"] == plan["feed_hold_formulation_within"] == 0.001
+    series = run["series"]
+    assert len(series) >= 4
+    held = 0
+    for k, segment in enumerate(series):
+        offered = runplan.segment_feed(plan, k, series[:k])
+        assert (segment["feed"]["AM"], segment["feed"]["BC"]) == offered
+        for ptype in ("AM", "BC"):
+            if not segment["feed"][ptype]:
+                held += 1
+                assert segment["mass_in"][ptype] == 0.0
+    # the powders never enter in exactly the formulation's ratio: some segment held one back
+    assert held > 0
+    assert run["fed_am_volume_fraction"] is not None
