@@ -227,6 +227,12 @@ feed:
   # passes limits.max_overlap_over_radius (budget.check: at the default's reduction
   # ~790 for the low cohesion set, ~29 for the high one).
   crammer_pressure_over_strength: null
+  # Whose strength that multiple is of: a cohesion set's name gives every case the same
+  # pressure in pascals, that set's strength times the multiple (one machine pressing
+  # two pastes, so the cohesion comparison C/D differs in the paste alone, and the
+  # high set's contacts are not pressed 26 times harder: at 100 times the low set's
+  # strength, 0.61 Pa, they overlap as the low set's do); null: each case's own set.
+  crammer_strength_of: low
   # Hold the fed composition at the formulation (runplan.segment_feed): after each
   # segment, AM's share of the solid volume fed so far is compared with the
   # formulation's; more than this above it, the next segment offers only BC, more

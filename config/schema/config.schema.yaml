@@ -254,6 +254,9 @@ properties:
         type: [number, "null"]
         exclusiveMinimum: 0
         description: the feed layer pressed on the screws at this many times the paste's tensile strength; null for none (bounded by the contact overlap it makes, limits.max_overlap_over_radius)
+      crammer_strength_of:
+        type: [string, "null"]
+        description: the cohesion set whose paste strength sets the crammer's pressure for every case; null for each case's own set
       hold_formulation_within:
         type: [number, "null"]
         exclusiveMinimum: 0

@@ -186,6 +186,14 @@ CONFIG_MISTAKES = {
         ["rpm", "> 0"],
     ),
     "BC larger than AM": (_set("materials.BC.diameter", 2e-5), ["materials.BC.diameter", "AM"]),
+    "crammer strength of an unknown set": (
+        _set("feed.crammer_strength_of", "medium"),
+        ["feed.crammer_strength_of = 'medium'", "not a cohesion set", "low"],
+    ),
+    "held feed tolerance zero": (
+        _set("feed.hold_formulation_within", 0.0),
+        ["feed.hold_formulation_within = 0.0", "(0, 0.5]"],
+    ),
 }
 
 CASE_MISTAKES = {

@@ -264,6 +264,23 @@ def test_the_crammer_pushes_the_feed_layer(default_config, plan_geometry):
     assert plan["feed_crammer"] is None and "crammer" not in deck.render_deck(plan)
 
 
+def test_a_crammer_stated_in_one_sets_strength_presses_every_case_alike(
+    default_config, plan_geometry
+):
+    """feed.crammer_strength_of low: the high-cohesion case is pressed at the low set's
+    pressure in pascals (one machine, two pastes), not at its own, higher strength."""
+    default_config["feed"]["crammer_pressure_over_strength"] = 2.0
+    default_config["feed"]["crammer_strength_of"] = "low"
+    low = _plan(default_config, plan_geometry, "side_by_side")["feed_crammer"]
+    high = _plan(default_config, plan_geometry, "side_by_side", cohesion="high")["feed_crammer"]
+    assert high["pressure"] == pytest.approx(low["pressure"])
+    assert high["acceleration"] == pytest.approx(low["acceleration"])
+    assert high["strength_of"] == low["strength_of"] == "low"
+    default_config["feed"]["crammer_strength_of"] = None
+    own = _plan(default_config, plan_geometry, "side_by_side", cohesion="high")["feed_crammer"]
+    assert own["strength_of"] == "high" and own["pressure"] > 10 * low["pressure"]
+
+
 def test_the_plan_reads_only_its_config_sections(default_config, plan_geometry):
     """The deck rule passes only PLAN_CONFIG_KEYS (a change elsewhere reruns no
     simulation), so the plan must be buildable from them alone."""

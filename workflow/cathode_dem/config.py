@@ -200,6 +200,13 @@ def check_semantics(config: dict, root: Path = ROOT) -> None:
     needed = {"flood": "flood_factor", "metered": "fill_time"}[feed["mode"]]
     if needed not in feed:
         raise ConfigError(f"feed.mode = {feed['mode']!r}: needs feed.{needed}")
+    strength_of = feed.get("crammer_strength_of")
+    if strength_of is not None and strength_of not in config["cohesion"]:
+        raise ConfigError(
+            f"feed.crammer_strength_of = {strength_of!r}: not a cohesion set; must be one of "
+            f"{', '.join(config['cohesion'])} (the sets under cohesion:), or null for each "
+            "case's own"
+        )
     am, bc = config["materials"]["AM"]["diameter"], config["materials"]["BC"]["diameter"]
     if bc > am:
         raise derived_error(

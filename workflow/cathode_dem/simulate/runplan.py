@@ -185,7 +185,23 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     block_top = max(f["block"][5] for f in feed.values())
     lid_z = feed_layer.lid_height(feed_cfg, block_top, geometry)
     layer_top = block_top if lid_z is None else lid_z
-    crammer = feed_crammer(config, sim, geometry, layer_top, volume_share)
+    strength_of = feed_cfg.get("crammer_strength_of") or case["cohesion"]
+    crammer = feed_crammer(
+        config,
+        sim
+        if strength_of == case["cohesion"]
+        else materials.simulated_materials(
+            config["materials"],
+            formulation,
+            config["cohesion"][strength_of],
+            config["reductions"],
+            sim_cfg["gravity"],
+        ),
+        strength_of,
+        geometry,
+        layer_top,
+        volume_share,
+    )
     contact = config["contact"]
     plan = {
         "study": study["name"],
@@ -294,13 +310,15 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
 def feed_crammer(
     config: dict,
     sim: materials.SimulatedMaterials,
+    strength_of: str,
     geometry: dict,
     layer_top: float,
     volume_share: dict[str, float],
 ) -> dict | None:
     """The crammer of ``feed.crammer_pressure_over_strength`` (``feed_layer.crammer``) on
-    the layer from the cut plane to ``layer_top``: the paste's Rumpf strength from the
-    BC-BC pull-off force at the preset's reduction, at the feed's packing."""
+    the layer from the cut plane to ``layer_top``: the Rumpf strength of a paste of the
+    cohesion set ``strength_of`` (``sim`` holds its materials) from the BC-BC pull-off
+    force at the preset's reduction, at the feed's packing."""
     feed_cfg = config["feed"]
     if feed_cfg.get("crammer_pressure_over_strength") is None:
         return None
@@ -323,7 +341,7 @@ def feed_crammer(
         [*geometry["box"][:4], geometry["scaled"]["z_throat_bottom"], layer_top],
         feed_layer.throat_volume(geometry, layer_top),
         solid_density * feed_cfg["packing_fraction"],
-    )
+    ) | {"strength_of": strength_of}
 
 
 def filament_support(kind: str, geometry: dict, gravity: float, margin: float) -> dict:
