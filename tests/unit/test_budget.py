@@ -88,6 +88,15 @@ REFUSED = {
             "limits.max_overlap_over_radius",
         ],
     ),
+    "a crammer at the high set's own strength": (
+        {"feed": {"crammer_pressure_over_strength": 100.0, "crammer_strength_of": None}},
+        [
+            "feed.crammer_strength_of = null",
+            "case D",
+            "crammer overlap",
+            "limits.max_overlap_over_radius",
+        ],
+    ),
     "density factor makes the time step absurd": (
         {"reductions": {"density_factor": 1.0e6}},
         ["reductions.density_factor = 1000000.0", "limits."],

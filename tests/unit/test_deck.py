@@ -248,14 +248,14 @@ def test_a_cut_plane_feed_inserts_beside_the_screw_cones(default_config, plan_ge
 def test_the_crammer_pushes_the_feed_layer(default_config, plan_geometry):
     """feed.crammer_pressure_over_strength 2: the layer from the cut plane to the lid is
     pushed down; its pressure is twice the paste's Rumpf strength at the preset's
-    reduction, which grows with the cohesion set; null (the default): no push."""
+    reduction; null (the default): no push."""
     default_config["feed"]["crammer_pressure_over_strength"] = 2.0
     low = _plan(default_config, plan_geometry, "side_by_side")
-    high = _plan(default_config, plan_geometry, "side_by_side", cohesion="high")
     crammer = low["feed_crammer"]
-    assert crammer["pressure"] == pytest.approx(2.0 * crammer["strength"])
+    assert (
+        crammer["pressure"] == pytest.approx(2.0 * crammer["strength"]) and crammer["pressure"] > 0
+    )
     assert crammer["block"][4:] == [plan_geometry["scaled"]["z_throat_bottom"], low["feed_lid_z"]]
-    assert high["feed_crammer"]["pressure"] > crammer["pressure"] > 0
     text = deck.render_deck(low)
     assert f"variable crammer_push atom -mass*{crammer['acceleration']!r}" in text
     assert "fix crammer all addforce 0.0 0.0 v_crammer_push region crammer" in text

@@ -43,8 +43,8 @@ def _key_path(path) -> str:
 
 
 def short_value(value) -> str:
-    """repr of a value, cut to 60 characters for a one-line message."""
-    text = repr(value)
+    """repr of a value (YAML's null for None), cut to 60 characters for a one-line message."""
+    text = "null" if value is None else repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 
 
