@@ -185,22 +185,8 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     block_top = max(f["block"][5] for f in feed.values())
     lid_z = feed_layer.lid_height(feed_cfg, block_top, geometry)
     layer_top = block_top if lid_z is None else lid_z
-    strength_of = feed_cfg.get("crammer_strength_of") or case["cohesion"]
     crammer = feed_crammer(
-        config,
-        sim
-        if strength_of == case["cohesion"]
-        else materials.simulated_materials(
-            config["materials"],
-            formulation,
-            config["cohesion"][strength_of],
-            config["reductions"],
-            sim_cfg["gravity"],
-        ),
-        strength_of,
-        geometry,
-        layer_top,
-        volume_share,
+        config, sim, formulation, case["cohesion"], geometry, layer_top, volume_share
     )
     contact = config["contact"]
     plan = {
@@ -310,18 +296,29 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
 def feed_crammer(
     config: dict,
     sim: materials.SimulatedMaterials,
-    strength_of: str,
+    formulation: materials.Formulation,
+    cohesion: str,
     geometry: dict,
     layer_top: float,
     volume_share: dict[str, float],
 ) -> dict | None:
     """The crammer of ``feed.crammer_pressure_over_strength`` (``feed_layer.crammer``) on
-    the layer from the cut plane to ``layer_top``: the Rumpf strength of a paste of the
-    cohesion set ``strength_of`` (``sim`` holds its materials) from the BC-BC pull-off
-    force at the preset's reduction, at the feed's packing."""
+    the layer from the cut plane to ``layer_top``: the Rumpf strength, from the BC-BC
+    pull-off force at the preset's reduction and the feed's packing, of a paste of the
+    set ``feed.crammer_strength_of`` (null: the case's own ``cohesion``, whose
+    materials ``sim`` holds)."""
     feed_cfg = config["feed"]
     if feed_cfg.get("crammer_pressure_over_strength") is None:
         return None
+    strength_of = feed_cfg.get("crammer_strength_of") or cohesion
+    if strength_of != cohesion:
+        sim = materials.simulated_materials(
+            config["materials"],
+            formulation,
+            config["cohesion"][strength_of],
+            config["reductions"],
+            config["simulation"]["gravity"],
+        )
     bc_r = sim.radius["BC"]
     pull_off = materials.pull_off_force(
         sim.cohesion_energy_density[("BC", "BC")],
