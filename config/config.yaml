@@ -236,13 +236,16 @@ feed:
   # Hold the fed composition at the formulation (runplan.segment_feed): after each
   # segment, AM's share of the solid volume fed so far is compared with the
   # formulation's; more than this above it, the next segment offers only BC, more
-  # than this below, only AM (premix and side-by-side feeds; a sequential feed keeps
-  # its schedule). The lab's gravimetric feeders deliver the formulation's ratio;
-  # a flood feed offering both does not (a BC sphere finds a hole in a full layer
-  # where an AM sphere does not: case A's flood feed took in 0-1 AM against 1445-2595
-  # BC a segment once its layer was full, docs/model.md). 0.02: well inside the
+  # than this below, only AM (premix and side-by-side feeds). A sequential feed keeps
+  # its cycle (one BC band, then one AM band) and moves the switch to where the
+  # cycle's end lands nearest the formulation, each powder projected at its latest
+  # segment's intake (runplan._held_sequential_feed). The lab's gravimetric feeders
+  # deliver the formulation's ratio; a flood feed does not (a BC sphere finds a hole
+  # in a full layer where an AM sphere does not: case A's flood feed took in 0-1 AM
+  # against 1445-2595 BC a segment once its layer was full; case B's, 1182-4915 BC a
+  # BC segment against 62-173 AM an AM segment, docs/model.md). 0.02: well inside the
   # steady state's am_fraction_tolerance (0.05), so the feed alone never moves the
-  # outflow out of it. null: both powders offered in every segment.
+  # outflow out of it. null: the schedule alone.
   hold_formulation_within: null
   packing_fraction: 0.55
   velocity: 0.02  # m/s, downward at insertion, a gentle drop into the throat

@@ -1,6 +1,8 @@
 """The held feed (``feed.hold_formulation_within``) in real LIGGGHTS: a segment that
 holds a powder back takes none of it in, and every segment's choice is the one the
-rule makes from what was fed before it."""
+rule makes from what was fed before it: a premix, and a sequential feed (the smoke run's
+layer never fills, so its intake follows the offer and its switch stays on schedule;
+test_deck moves it)."""
 
 import json
 
@@ -11,17 +13,17 @@ from tests.integration.conftest import copy_workflow, snakemake
 
 pytestmark = [pytest.mark.integration, pytest.mark.liggghts]
 
-CASE = "results/smoke/sim/A"
-
-#: The smoke preset's premix, held so tightly that any unequal intake holds a powder back.
+#: The smoke preset's feeds, held so tightly that any unequal intake holds a powder back.
 OVERLAY = """\
 feed: {hold_formulation_within: 0.001}
 steady_state: {window_segments: 6}
 """
 
 
-def test_held_powder_is_not_fed_and_the_choice_follows_what_was_fed(tmp_path):
+@pytest.mark.parametrize("case", ["A", "B"])
+def test_held_powder_is_not_fed_and_the_choice_follows_what_was_fed(tmp_path, case):
     repo = copy_workflow(tmp_path)
+    case_dir = f"results/smoke/sim/{case}"
     (repo / "held.yaml").write_text(OVERLAY)
     snakemake(
         repo,
@@ -31,10 +33,10 @@ def test_held_powder_is_not_fed_and_the_choice_follows_what_was_fed(tmp_path):
         "config/smoke.yaml",
         "held.yaml",
         "--",
-        f"{CASE}/run.json",
+        f"{case_dir}/run.json",
     )
-    run = json.loads((repo / CASE / "run.json").read_text())
-    plan = json.loads((repo / CASE / "plan.json").read_text())
+    run = json.loads((repo / case_dir / "run.json").read_text())
+    plan = json.loads((repo / case_dir / "plan.json").read_text())
     assert run["feed_hold_formulation_within"] == plan["feed_hold_formulation_within"] == 0.001
     series = run["series"]
     assert len(series) >= 4

@@ -4,7 +4,7 @@ import copy
 import math
 
 import pytest
-from cathode_dem.simulate import deck, runplan
+from cathode_dem.simulate import deck, materials, runplan
 from cathode_dem.simulate.runplan import feed_schedule
 from cathode_dem.vocabulary import FEEDING_STRATEGIES
 
@@ -52,10 +52,13 @@ def test_sequential_feeds_bc_first_then_am():
     assert feed_schedule("premix", 3, 10, 0.35) == (1, 1)
 
 
-def _fed(plan, am_volume, bc_volume):
-    """A segment record that took in these solid volumes of AM and BC."""
+def _fed(plan, am_volume, bc_volume, offered=(1, 1)):
+    """A segment record that offered these powders and took in these solid volumes."""
     dens = plan["materials"]["density"]
-    return {"mass_in": {"AM": am_volume * dens["AM"], "BC": bc_volume * dens["BC"]}}
+    return {
+        "feed": {"AM": offered[0], "BC": offered[1]},
+        "mass_in": {"AM": am_volume * dens["AM"], "BC": bc_volume * dens["BC"]},
+    }
 
 
 @pytest.mark.parametrize("feeding", ["premix", "side_by_side"])
@@ -76,16 +79,92 @@ def test_held_feed_offers_only_the_powder_that_is_behind(default_config, plan_ge
     assert runplan.segment_feed(plan, 10, history[:9] + [_fed(plan, 0.0, 0.05)]) == (1, 1)
 
 
-def test_held_feed_leaves_the_sequential_schedule_and_an_unheld_feed_alone(
-    default_config, plan_geometry
-):
-    ahead = [_fed(_plan(default_config, plan_geometry, "premix"), 1.0, 0.0)]
-    assert runplan.segment_feed(_plan(default_config, plan_geometry, "premix"), 1, ahead) == (1, 1)
+def test_unheld_feed_keeps_its_schedule(default_config, plan_geometry):
+    for feeding in FEEDING_STRATEGIES:
+        plan = _plan(default_config, plan_geometry, feeding)
+        cycle, phi = plan["sequential_cycle_segments"], plan["formulation"]["am_volume_fraction"]
+        ahead = [_fed(plan, 1.0, 0.0)]
+        for k in range(2 * cycle):
+            assert runplan.segment_feed(plan, k, ahead) == feed_schedule(feeding, k, cycle, phi)
+
+
+def _took(am, bc, intake):
+    """A segment record that offered ``am``, ``bc`` (0/1) and took in ``intake`` of each offered."""
+    return {
+        "feed": {"AM": am, "BC": bc},
+        "mass_in": {"AM": am * intake["AM"], "BC": bc * intake["BC"]},
+    }
+
+
+def _held_sequential(default_config, plan_geometry):
     default_config["feed"]["hold_formulation_within"] = 0.02
     plan = _plan(default_config, plan_geometry, "sequential")
-    cycle, phi = plan["sequential_cycle_segments"], plan["formulation"]["am_volume_fraction"]
-    for k in range(2 * cycle):
-        assert runplan.segment_feed(plan, k, ahead) == feed_schedule("sequential", k, cycle, phi)
+    return plan, plan["sequential_cycle_segments"], plan["formulation"]["am_volume_fraction"]
+
+
+def test_held_sequential_feed_intake_at_the_formulation_keeps_the_schedule(
+    default_config, plan_geometry
+):
+    plan, cycle, phi = _held_sequential(default_config, plan_geometry)
+    offer = {
+        t: plan["feed"][t]["mass_rate"] * plan["segment_steps"] * plan["dt"] for t in ["AM", "BC"]
+    }
+    history = []
+    for k in range(3 * cycle):
+        am, bc = runplan.segment_feed(plan, k, history)
+        assert (am, bc) == feed_schedule("sequential", k, cycle, phi)
+        # each powder takes in all it is offered: a whole cycle takes in the formulation
+        history.append(_took(am, bc, offer))
+
+
+def test_held_sequential_flood_feed_is_banded_and_takes_in_the_formulation(
+    default_config, plan_geometry
+):
+    """BC entering at four times its offer and AM at half of it, as a full layer takes them."""
+    plan, cycle, phi = _held_sequential(default_config, plan_geometry)
+    per_segment = plan["segment_steps"] * plan["dt"]
+    intake = {
+        t: plan["feed"][t]["mass_rate"] * per_segment * f for t, f in (("AM", 0.5), ("BC", 4))
+    }
+
+    def run(hold):
+        plan["feed_hold_formulation_within"] = hold
+        history = []
+        for k in range(8 * cycle):
+            am, bc = runplan.segment_feed(plan, k, history)
+            history.append(_took(am, bc, intake))
+        return history
+
+    def share(history):
+        fed = {t: sum(s["mass_in"][t] for s in history) for t in intake}
+        return materials.am_volume_fraction_of(fed, plan["materials"]["density"])
+
+    held = run(0.02)
+    for c in range(8):
+        bands = "".join("A" if s["feed"]["AM"] else "B" for s in held[c * cycle : (c + 1) * cycle])
+        assert bands.strip("B").strip("A") == "" and bands.startswith("B") and bands.endswith("A")
+        if c:
+            assert bands.count("B") < runplan.bc_segments(cycle, phi)  # BC's band shortened
+    for c in range(3, 8):
+        assert share(held[: (c + 1) * cycle]) == pytest.approx(phi, abs=0.03)
+    assert share(run(None)) < phi / 3  # the schedule alone takes in mostly BC
+
+
+def test_held_sequential_feed_moves_the_switch_and_keeps_the_bands(default_config, plan_geometry):
+    plan, cycle, phi = _held_sequential(default_config, plan_geometry)
+    bc_band = [_fed(plan, 0.0, 1.0, (0, 1))]
+    # BC ran ahead after one segment: the cycle switches to AM early and stays with AM
+    assert runplan.segment_feed(plan, 1, bc_band) == (1, 0)
+    am_started = bc_band + [_fed(plan, 10.0, 0.0, (1, 0))]  # AM now far ahead
+    assert runplan.segment_feed(plan, 2, am_started) == (1, 0)
+    # the next cycle opens with BC; while AM is ahead BC goes on past the schedule's part
+    fed_am = [_fed(plan, 10.0, 0.0, (1, 0))] * cycle
+    assert runplan.segment_feed(plan, cycle, fed_am) == (0, 1)
+    ahead = fed_am + [_fed(plan, 0.0, 1.0, (0, 1))] * (cycle - 1)
+    assert runplan.segment_feed(plan, 2 * cycle - 1, ahead) == (0, 1)
+    # BC still behind at the cycle's start: that cycle is AM throughout
+    behind = [_fed(plan, 0.0, 1.0, (0, 1))] * cycle
+    assert runplan.segment_feed(plan, cycle, behind) == (1, 0)
 
 
 def test_time_step_is_fraction_of_rayleigh_time(default_config, plan_geometry):

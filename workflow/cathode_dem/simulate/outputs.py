@@ -216,7 +216,7 @@ def write_case_outputs(
         "filament_support": plan["filament_support"]["kind"],
         "feed_inlet_base": plan["feed_inlet_base"],
         "feed_crammer": plan["feed_crammer"],
-        "feed_hold_formulation_within": plan.get("feed_hold_formulation_within"),
+        "feed_hold_formulation_within": plan["feed_hold_formulation_within"],
         "cost": predicted_and_measured(plan, segs),
         "reductions": reductions,
         "software": software_versions(workdir),

@@ -56,42 +56,100 @@ def feed_schedule(strategy: str, segment: int, cycle_segments: int, am_volume_fr
     """Which powders are fed in ``segment``: (feed_am, feed_bc) as 0/1.
 
     Premix and side-by-side feed both powders always. Sequential feeding uses
-    one inlet for both powders one after the other, BC first: each cycle of
-    ``cycle_segments`` segments spends a share equal to BC's volume fraction on BC.
+    cycles of ``cycle_segments`` segments, BC first then AM; the BC part of a cycle
+    (``bc_segments``) spends a share equal to BC's volume fraction on BC.
     """
     if strategy != "sequential":
         return 1, 1
+    return (
+        (0, 1)
+        if segment % cycle_segments < bc_segments(cycle_segments, am_volume_fraction)
+        else (1, 0)
+    )
+
+
+def bc_segments(cycle_segments: int, am_volume_fraction: float) -> int:
+    """Segments of a sequential cycle that feed BC: BC's volume share of it, at least one
+    and at most all but one."""
     n_bc = math.floor(cycle_segments * (1.0 - am_volume_fraction) + 0.5)
-    n_bc = max(1, min(cycle_segments - 1, n_bc))
-    return (0, 1) if segment % cycle_segments < n_bc else (1, 0)
+    return max(1, min(cycle_segments - 1, n_bc))
 
 
 def segment_feed(plan: dict, segment: int, before: list[dict] | None = None) -> tuple[int, int]:
     """Which powders ``segment`` of the plan's case feeds: (feed_am, feed_bc) as 0/1.
 
     The strategy's schedule (``feed_schedule``). Under ``feed.hold_formulation_within``
-    a simultaneous feed (premix, side by side) also holds back the powder that is ahead:
-    when AM's share of the solid volume fed in the segments ``before`` this one is more
-    than that above the formulation's, the segment offers only BC; more than that
-    below, only AM. So a flood feed whose powders do not enter alike (a BC sphere finds
-    a hole in a full layer where an AM sphere does not) still takes in the formulation,
-    as the lab's gravimetric feeders deliver it. A sequential feed keeps its schedule.
+    the feed also holds back the powder that is ahead, judged by AM's share of the solid
+    volume fed in the segments ``before`` this one against the formulation's, so that a
+    flood feed whose powders do not enter alike (a BC sphere finds a hole in a full
+    layer where an AM sphere does not) still takes in the formulation, as the lab's
+    gravimetric feeders deliver it. A simultaneous feed (premix, side by side) more than
+    the tolerance above the formulation offers only BC, more than it below only AM. A
+    sequential feed keeps its cycle and its order and moves the cycle's switch from BC
+    to AM (``_held_sequential_feed``).
     """
-    am, bc = feed_schedule(
-        plan["feeding"],
-        segment,
-        plan["sequential_cycle_segments"],
-        plan["formulation"]["am_volume_fraction"],
-    )
-    hold = plan.get("feed_hold_formulation_within")
-    if hold is None or plan["feeding"] == "sequential" or before is None:
+    feeding = plan["feeding"]
+    cycle = plan["sequential_cycle_segments"]
+    target = plan["formulation"]["am_volume_fraction"]
+    am, bc = feed_schedule(feeding, segment, cycle, target)
+    hold = plan["feed_hold_formulation_within"]
+    if hold is None or not before:
         return am, bc
     fed = {t: sum(s["mass_in"][t] for s in before) for t in PARTICLE_TYPES}
     share = materials.am_volume_fraction_of(fed, plan["materials"]["density"])
-    target = plan["formulation"]["am_volume_fraction"]
-    if share is None or abs(share - target) <= hold:
+    if share is None:
+        return am, bc
+    if feeding == "sequential":
+        return _held_sequential_feed(plan, segment, before, hold)
+    if abs(share - target) <= hold:
         return am, bc
     return (0, bc) if share > target else (am, 0)
+
+
+def _held_sequential_feed(
+    plan: dict, segment: int, before: list[dict], hold: float
+) -> tuple[int, int]:
+    """A held sequential feed: each cycle one BC band, then one AM band, whose switch
+    falls where the cycle ends nearest the formulation.
+
+    A cycle that has offered AM offers AM to its end. Before that, each choice (BC now
+    and AM for the rest of the cycle, or AM from now on) is projected to AM's share of
+    all that will have been fed at the cycle's end, each segment taking in what the
+    latest segment offering that powder took in (the offer itself before any did). The
+    schedule's choice stands while its projection is within ``hold`` of the
+    formulation; otherwise the nearer one is taken. Intake at the schedule's rates keeps
+    the schedule; a flood feed whose BC enters faster than its AM gets a shorter BC
+    band. The bands keep the cycle's period, so the steady state still judges whole
+    cycles.
+    """
+    cycle = plan["sequential_cycle_segments"]
+    target = plan["formulation"]["am_volume_fraction"]
+    position = segment % cycle
+    if position and any(s["feed"]["AM"] for s in before[-position:]):
+        return 1, 0
+    per_segment = plan["segment_steps"] * plan["dt"]
+    fed, intake = {}, {}
+    for ptype in PARTICLE_TYPES:
+        fed[ptype] = sum(s["mass_in"][ptype] for s in before)
+        offering = [s for s in before if s["feed"][ptype]]
+        intake[ptype] = (
+            offering[-1]["mass_in"][ptype]
+            if offering
+            else plan["feed"][ptype]["mass_rate"] * per_segment
+        )
+    am_after = cycle - position - 1  # AM segments after this one
+
+    def miss(bc_now: bool) -> float:
+        """How far the cycle's end lands from the formulation after this choice."""
+        end = {
+            "AM": fed["AM"] + (am_after + (not bc_now)) * intake["AM"],
+            "BC": fed["BC"] + bc_now * intake["BC"],
+        }
+        return abs(materials.am_volume_fraction_of(end, plan["materials"]["density"]) - target)
+
+    scheduled = position < bc_segments(cycle, target)
+    bc_now = scheduled if miss(scheduled) <= hold else miss(True) < miss(False)
+    return (0, 1) if bc_now else (1, 0)
 
 
 def times_revolutions_per_second(value: float, rpm: float) -> float:
