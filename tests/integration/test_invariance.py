@@ -192,16 +192,7 @@ def test_with_divisor_keeps_every_static_group_and_moves_inertia() -> None:
     default = preset_configs(ROOT)["default"]
 
     def bc_groups(config):
-        f = mat.formulation_from_components(
-            config["formulation"]["components"], config["formulation"]["am_components"]
-        )
-        sim = mat.simulated_materials(
-            config["materials"],
-            f,
-            config["cohesion"]["low"],
-            config["reductions"],
-            config["simulation"]["gravity"],
-        )
+        sim = mat.config_materials(config, "low")
         return groups.pair_groups(sim, "BC", "BC", tip_speed=4e-3, feed_speed=0.02, shear_rate=1e2)
 
     base, swept = bc_groups(default), bc_groups(check.with_divisor(default, 1e4))

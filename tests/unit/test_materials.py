@@ -9,14 +9,33 @@ from cathode_dem.simulate import materials
 
 
 def test_formulation_matches_the_study_table(default_config):
-    f = materials.formulation_from_components(
-        default_config["formulation"]["components"], default_config["formulation"]["am_components"]
-    )
+    f = materials.config_formulation(default_config)
     # docs/model.md, "Materials and formulation": AM volume fraction 0.347, BC 1006 kg/m3
     assert f.am_volume_fraction == pytest.approx(0.347, abs=5e-4)
     assert f.bc_volume_fraction == pytest.approx(1 - 0.347, abs=5e-4)
     assert f.am_mass_fraction == pytest.approx(0.65)
     assert f.bc_density == pytest.approx(1006.0, rel=2e-3)
+
+
+def test_config_materials_take_the_named_cohesion_set_and_the_reductions(default_config):
+    """Each set's CED reaches the pairs, scaled from the study's stiffness by the divisor."""
+    scale = materials.STUDY_STIFFNESS_DIVISOR / default_config["reductions"]["stiffness_divisor"]
+    scale **= default_config["reductions"].get("cohesion_exponent", 1.0)
+    for name, ced in default_config["cohesion"].items():
+        if not isinstance(ced, dict):
+            continue
+        sim = materials.config_materials(default_config, name)
+        for pair, value in materials.pair_map(ced).items():
+            assert sim.cohesion_energy_density[pair] == pytest.approx(value * scale)
+        assert sim.density["AM"] == pytest.approx(
+            materials.config_formulation(default_config).am_density
+            * default_config["reductions"]["density_factor"]
+        )
+    low = materials.config_materials(default_config, "low").cohesion_energy_density
+    high = materials.config_materials(default_config, "high").cohesion_energy_density
+    assert high[("BC", "BC")] > low[("BC", "BC")]
+    with pytest.raises(KeyError):
+        materials.config_materials(default_config, "medium")
 
 
 def test_number_fractions_realise_volume_fractions():

@@ -224,16 +224,8 @@ def piston_speed(
 
 def run_settings(config: dict, cohesion: str, preset: str) -> dict:
     """A preset's simulated materials (``materials.simulated_materials``), time step, numerics."""
-    formulation = materials.formulation_from_components(
-        config["formulation"]["components"], config["formulation"]["am_components"]
-    )
-    sim = materials.simulated_materials(
-        config["materials"],
-        formulation,
-        config["cohesion"][cohesion],
-        config["reductions"],
-        config["simulation"]["gravity"],
-    )
+    formulation = materials.config_formulation(config)
+    sim = materials.config_materials(config, cohesion)
     dt, t_rayleigh, limiting = materials.time_step(sim, config["simulation"]["rayleigh_fraction"])
     f_am, f_bc = formulation.number_fractions(sim.diameter["AM"], sim.diameter["BC"])
     contact = config["contact"]

@@ -49,9 +49,7 @@ def _study_pair(config: dict, a: str, b: str) -> tuple[float, float]:
 
 def particle_density(config: dict) -> float:
     """Mean density of the particles (kg/m3): the formulation's volume-weighted mean."""
-    f = materials.formulation_from_components(
-        config["formulation"]["components"], config["formulation"]["am_components"]
-    )
+    f = materials.config_formulation(config)
     return f.am_volume_fraction * f.am_density + f.bc_volume_fraction * f.bc_density
 
 

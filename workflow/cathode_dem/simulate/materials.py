@@ -64,6 +64,12 @@ def formulation_from_components(components: dict, am_components: list[str]) -> F
     )
 
 
+def config_formulation(config: dict) -> Formulation:
+    """The formulation of a resolved config (its ``formulation`` block), lumped into AM and BC."""
+    block = config["formulation"]
+    return formulation_from_components(block["components"], block["am_components"])
+
+
 def am_volume_fraction_of(masses: dict, densities: dict) -> float | None:
     """AM volume fraction of AM and BC masses (by type); None when both are zero."""
     v_am, v_bc = masses["AM"] / densities["AM"], masses["BC"] / densities["BC"]
@@ -207,6 +213,18 @@ def simulated_materials(
         cohesion_exponent=exponent,
         cohesion_scale=cohesion_scale,
         overridden_inputs=tuple(overridden),
+    )
+
+
+def config_materials(config: dict, cohesion_set: str) -> SimulatedMaterials:
+    """The simulated materials of a resolved config with its cohesion set ``cohesion_set``
+    (``simulated_materials`` on the config's formulation, reductions and gravity)."""
+    return simulated_materials(
+        config["materials"],
+        config_formulation(config),
+        config["cohesion"][cohesion_set],
+        config["reductions"],
+        config["simulation"]["gravity"],
     )
 
 

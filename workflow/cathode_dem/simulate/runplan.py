@@ -186,13 +186,8 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     study = config["study"]
     sim_cfg = config["simulation"]
     feed_cfg = config["feed"]
-    formulation = materials.formulation_from_components(
-        config["formulation"]["components"], config["formulation"]["am_components"]
-    )
-    cohesion = config["cohesion"][case["cohesion"]]
-    sim = materials.simulated_materials(
-        config["materials"], formulation, cohesion, config["reductions"], sim_cfg["gravity"]
-    )
+    formulation = materials.config_formulation(config)
+    sim = materials.config_materials(config, case["cohesion"])
     dt, t_rayleigh, limiting = materials.time_step(sim, sim_cfg["rayleigh_fraction"])
     rpm = float(case["rpm"])
     period = 60.0 / rpm
@@ -243,9 +238,7 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
     block_top = max(f["block"][5] for f in feed.values())
     lid_z = feed_layer.lid_height(feed_cfg, block_top, geometry)
     layer_top = block_top if lid_z is None else lid_z
-    crammer = feed_crammer(
-        config, sim, formulation, case["cohesion"], geometry, layer_top, volume_share
-    )
+    crammer = feed_crammer(config, sim, case["cohesion"], geometry, layer_top, volume_share)
     contact = config["contact"]
     plan = {
         "study": study["name"],
@@ -354,7 +347,6 @@ def build_plan(config: dict, case: dict, geometry: dict) -> dict:
 def feed_crammer(
     config: dict,
     sim: materials.SimulatedMaterials,
-    formulation: materials.Formulation,
     cohesion: str,
     geometry: dict,
     layer_top: float,
@@ -370,13 +362,7 @@ def feed_crammer(
         return None
     strength_of = feed_cfg.get("crammer_strength_of") or cohesion
     if strength_of != cohesion:
-        sim = materials.simulated_materials(
-            config["materials"],
-            formulation,
-            config["cohesion"][strength_of],
-            config["reductions"],
-            config["simulation"]["gravity"],
-        )
+        sim = materials.config_materials(config, strength_of)
     bc_r = sim.radius["BC"]
     pull_off = materials.pull_off_force(
         sim.cohesion_energy_density[("BC", "BC")],
