@@ -40,14 +40,18 @@ def test_held_powder_is_not_fed_and_the_choice_follows_what_was_fed(tmp_path, ca
     assert run["feed_hold_formulation_within"] == plan["feed_hold_formulation_within"] == 0.001
     series = run["series"]
     assert len(series) >= 4
-    held = 0
+    offers = []
     for k, segment in enumerate(series):
         offered = runplan.segment_feed(plan, k, series[:k])
         assert (segment["feed"]["AM"], segment["feed"]["BC"]) == offered
+        offers.append(offered)
         for ptype in ("AM", "BC"):
             if not segment["feed"][ptype]:
-                held += 1
                 assert segment["mass_in"][ptype] == 0.0
-    # the powders never enter in exactly the formulation's ratio: some segment held one back
-    assert held > 0
+    if case == "A":
+        # the powders never enter in exactly the formulation's ratio: some segment held one back
+        assert any(offer != (1, 1) for offer in offers)
+    else:
+        # the sequential feed offers one powder at a time, and both within the run
+        assert set(offers) == {(1, 0), (0, 1)}
     assert run["fed_am_volume_fraction"] is not None
