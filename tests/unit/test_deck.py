@@ -117,6 +117,22 @@ def test_held_sequential_feed_intake_at_the_formulation_keeps_the_schedule(
         history.append(_took(am, bc, offer))
 
 
+def test_held_sequential_feed_projects_a_powder_not_yet_offered_at_the_volume_taken_in(
+    default_config, plan_geometry
+):
+    """Both powders entering at a quarter of their offer: AM, before its first offer, is
+    projected at the volume BC took in, not at its offer, so the first cycle keeps the
+    schedule instead of stretching its BC band towards the cycle's end."""
+    plan, cycle, phi = _held_sequential(default_config, plan_geometry)
+    per_segment = plan["segment_steps"] * plan["dt"]
+    intake = {t: plan["feed"][t]["mass_rate"] * per_segment / 4 for t in ("AM", "BC")}
+    history = []
+    for k in range(cycle):
+        am, bc = runplan.segment_feed(plan, k, history)
+        assert (am, bc) == feed_schedule("sequential", k, cycle, phi)
+        history.append(_took(am, bc, intake))
+
+
 def test_held_sequential_flood_feed_is_banded_and_takes_in_the_formulation(
     default_config, plan_geometry
 ):

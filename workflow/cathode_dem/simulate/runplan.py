@@ -115,8 +115,10 @@ def _held_sequential_feed(
     A cycle that has offered AM offers AM to its end. Before that, each choice (BC now
     and AM for the rest of the cycle, or AM from now on) is projected to AM's share of
     all that will have been fed at the cycle's end, each segment taking in what the
-    latest segment offering that powder took in (the offer itself before any did). The
-    schedule's choice stands while its projection is within ``hold`` of the
+    latest segment offering that powder took in. A powder not yet offered is projected
+    at the volume the other powder's latest segment took in (the screws take in a
+    volume, whichever powder fills it), at most its own offer; its offer before either
+    was offered. The schedule's choice stands while its projection is within ``hold`` of the
     formulation; otherwise the nearer one is taken. Intake at the schedule's rates keeps
     the schedule; a flood feed whose BC enters faster than its AM gets a shorter BC
     band. The bands keep the cycle's period, so the steady state still judges whole
@@ -128,15 +130,22 @@ def _held_sequential_feed(
     if position and any(s["feed"]["AM"] for s in before[-position:]):
         return 1, 0
     per_segment = plan["segment_steps"] * plan["dt"]
-    fed, intake = {}, {}
+    density = plan["materials"]["density"]
+    fed = {t: sum(s["mass_in"][t] for s in before) for t in PARTICLE_TYPES}
+    latest = {}  # each offered powder's intake in the latest segment offering it
     for ptype in PARTICLE_TYPES:
-        fed[ptype] = sum(s["mass_in"][ptype] for s in before)
         offering = [s for s in before if s["feed"][ptype]]
-        intake[ptype] = (
-            offering[-1]["mass_in"][ptype]
-            if offering
-            else plan["feed"][ptype]["mass_rate"] * per_segment
-        )
+        if offering:
+            latest[ptype] = offering[-1]["mass_in"][ptype]
+    intake = {}
+    for ptype, other in zip(PARTICLE_TYPES, reversed(PARTICLE_TYPES), strict=True):
+        offer = plan["feed"][ptype]["mass_rate"] * per_segment
+        if ptype in latest:
+            intake[ptype] = latest[ptype]
+        elif other in latest:
+            intake[ptype] = min(offer, latest[other] / density[other] * density[ptype])
+        else:
+            intake[ptype] = offer
     am_after = cycle - position - 1  # AM segments after this one
 
     def miss(bc_now: bool) -> float:
@@ -145,7 +154,7 @@ def _held_sequential_feed(
             "AM": fed["AM"] + (am_after + (not bc_now)) * intake["AM"],
             "BC": fed["BC"] + bc_now * intake["BC"],
         }
-        return abs(materials.am_volume_fraction_of(end, plan["materials"]["density"]) - target)
+        return abs(materials.am_volume_fraction_of(end, density) - target)
 
     scheduled = position < bc_segments(cycle, target)
     bc_now = scheduled if miss(scheduled) <= hold else miss(True) < miss(False)
