@@ -13,6 +13,7 @@ from cathode_dem.simulate.deck import THERMO_COLUMNS
 from cathode_dem.simulate.runplan import PLAN_CONFIG_KEYS, cluster_request
 from cathode_dem.stage import describe_damage
 from cathode_dem.startup import stop_window_warnings, validate
+from cathode_dem.vocabulary import INVARIANCE_RESULTS
 from snakemake.exceptions import WorkflowError
 
 try:
@@ -73,7 +74,7 @@ def properties_request(wildcards, attempt):
 
 
 # The reduction check (rules/invariance.smk): its folder, wildcards and job inputs.
-INV = invariance_jobs.RESULTS
+INV = INVARIANCE_RESULTS
 
 
 wildcard_constraints:

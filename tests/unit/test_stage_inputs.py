@@ -135,6 +135,12 @@ def test_describe_damage_of_meshes_work_files_and_sources(smoke_config):
     assert "no rule makes it: restore it (e.g. `git checkout -- config/cases.tsv`)" in line(
         "config/cases.tsv"
     )
+    # the reduction check's files lie beside the studies' folders, whatever the preset
+    plug = line("results/invariance/quick/plugs/low/seed1/plug.dump")
+    assert "rule invariance_plug makes it" in plug
+    assert "--forcerun results/invariance/quick/plugs/low/seed1/plug.json`" in plug
+    run = line("results/invariance/full/runs/high/default/c/seed2/result.json")
+    assert "rule invariance_run makes it" in run
 
 
 def test_describe_damage_of_a_config_that_is_no_preset(smoke_config):
@@ -194,11 +200,14 @@ def test_producers_agree_with_the_workflow_dag(tmp_path):
     overlay = tmp_path / "sweep.yaml"
     overlay.write_text("sweeps: [{base: C, parameter: rpm, values: [100]}]\n")
     config = {"study": {"name": "default"}}
-    jobs = _dag_jobs(repo, "--configfile", str(overlay))
+    targets = ("all", "invariance_quick")  # the study and the reduction check
+    jobs = _dag_jobs(repo, "--configfile", str(overlay), "--", *targets)
     made_by = {out: rule for rule, _, outputs in jobs for out in outputs if out}
-    assert {"simulate", "section", "movies", "sweep_trend"} <= set(made_by.values())
-    # rule all only collects the targets; every other job runs a stage script
-    read = {i for r, ins, _ in jobs if r != "all" for i in ins if i.startswith("results/")}
+    assert {"simulate", "section", "movies", "sweep_trend", "invariance_run"} <= set(
+        made_by.values()
+    )
+    # the target rules only collect files; every other job runs a stage script
+    read = {i for r, ins, _ in jobs if r not in targets for i in ins if i.startswith("results/")}
     assert read, "no job reads a results file?"
     for path in sorted(read):
         found = stage.producer_of(path, config)
@@ -210,8 +219,8 @@ def test_producers_agree_with_the_workflow_dag(tmp_path):
     for producer in stage.PRODUCERS:  # no entry is stale
         matches = [p for p in made_by if producer.match(p.split("/", 2)[2]) is not None]
         if producer.target:  # an undeclared file: its target is the rule's output
-            example = {"case": "C"}
-            target = f"results/default/{producer.target.format(**example)}"
+            example = {"case": "C", "protocol": "quick", "cohesion": "low", "seed": "0"}
+            target = f"{producer.root or 'results/default'}/{producer.target.format(**example)}"
             assert made_by.get(target) == producer.rule, producer
         else:
             assert matches, f"{producer.pattern} matches no output of the workflow"

@@ -21,6 +21,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from cathode_dem.io import DamagedFileError, check_file
+from cathode_dem.vocabulary import INVARIANCE_RESULTS
 
 EXPECTED_ERRORS: tuple[type[BaseException], ...] = (ValueError, RuntimeError, FileNotFoundError)
 
@@ -29,7 +30,8 @@ EXPECTED_ERRORS: tuple[type[BaseException], ...] = (ValueError, RuntimeError, Fi
 class Producer:
     """The rule that writes the results files matching ``pattern``.
 
-    Patterns are relative to ``results/{study}/``: ``{name}`` is one path part
+    Patterns are relative to ``root`` (None: the study's ``results/{study}/``):
+    ``{name}`` is one path part
     (reused in ``target`` and ``discard``), ``*`` part of one, ``**`` any depth.
     ``target`` is the declared output to force (default: the file itself),
     ``discard`` a folder to delete first because the rule cannot rebuild the file
@@ -42,6 +44,7 @@ class Producer:
     target: str | None = None
     discard: str | None = None
     beside: str | None = None
+    root: str | None = None
 
     def match(self, rel: str) -> dict[str, str] | None:
         """The pattern's named parts if ``rel`` matches it, else None."""
@@ -80,27 +83,48 @@ PRODUCERS: tuple[Producer, ...] = (
     Producer("properties/{case}.json", "properties"),
     Producer("properties.tsv", "properties_table"),
     Producer("structure/{case}.json", "structure"),
+    # the reduction check's files, whatever the study
+    Producer(
+        "{protocol}/plugs/{cohesion}/seed{seed}/plug.json",
+        "invariance_plug",
+        beside="plug.dump",
+        root=INVARIANCE_RESULTS,
+    ),
+    Producer(
+        "{protocol}/plugs/{cohesion}/seed{seed}/plug.dump",
+        "invariance_plug",
+        target="{protocol}/plugs/{cohesion}/seed{seed}/plug.json",
+        root=INVARIANCE_RESULTS,
+    ),
+    Producer(
+        "{protocol}/runs/{cohesion}/{reduction}/{drive}/seed{seed}/result.json",
+        "invariance_run",
+        root=INVARIANCE_RESULTS,
+    ),
 )
 
 
 def producer_of(path: str | os.PathLike[str], config: dict) -> tuple[Producer, dict] | None:
     """The producer of a results file and the pattern's named parts (None: no rule makes it)."""
-    rel = _results_relative(path, config)
-    for producer in PRODUCERS if rel is not None else ():
-        parts = producer.match(rel)
+    for producer in PRODUCERS:
+        rel = _relative(path, _producer_root(producer, config))
+        parts = None if rel is None else producer.match(rel)
         if parts is not None:
             return producer, parts
     return None
 
 
-def _results_root(config: dict) -> PurePosixPath:
+def _producer_root(producer: Producer, config: dict) -> PurePosixPath:
+    """The folder ``producer``'s pattern is relative to."""
+    if producer.root is not None:
+        return PurePosixPath(producer.root)
     return PurePosixPath("results", str(config.get("study", {}).get("name", "")))
 
 
-def _results_relative(path: str | os.PathLike[str], config: dict) -> str | None:
+def _relative(path: str | os.PathLike[str], root: PurePosixPath) -> str | None:
     relative = PurePosixPath(os.path.relpath(os.path.abspath(path)))
     try:
-        return str(relative.relative_to(_results_root(config)))
+        return str(relative.relative_to(root))
     except ValueError:
         return None
 
@@ -112,7 +136,7 @@ def describe_damage(err: DamagedFileError, config: dict) -> str:
     if found is None:
         return f"{head}; no rule makes it: restore it (e.g. `git checkout -- {_shown(err.path)}`)"
     producer, parts = found
-    root = _results_root(config)
+    root = _producer_root(producer, config)
     target = root / producer.target.format(**parts) if producer.target else _shown(err.path)
     options = _config_options(config)
     command = f"snakemake --cores 2{options or ''} --forcerun {target}"

@@ -44,3 +44,7 @@ FIGURE_NAMES = (
 )
 #: The supporting movies of each case (``movies/<case>_<movie>.gif``).
 MOVIES = ("filling", "trajectory")
+
+#: Where the reduction check writes (rules/invariance.smk): beside the studies' folders,
+#: whatever the preset, since it compares the default's reductions with the paper's.
+INVARIANCE_RESULTS = "results/invariance"

@@ -44,6 +44,7 @@ from cathode_dem.invariance.configuration import (
 from cathode_dem.invariance.running import Progress, progress_to_stderr, read_die_dump
 from cathode_dem.io import read_json, write_json
 from cathode_dem.machine import describe
+from cathode_dem.vocabulary import INVARIANCE_RESULTS
 
 #: The two comparisons: what varies, and which value is subtracted from which (speed: the
 #: slower case's, config ``invariance.speed``, minus the faster's; E and C by default).
@@ -323,13 +324,10 @@ def check_job(
     return check
 
 
-#: Where the check's files go (beside the studies' folders, whatever the preset).
-RESULTS = "results/invariance"
-
-
 def run_path(protocol: str, cohesion: str, reduction: str, drive: str, seed: int) -> str:
     """The result file of one run (rule invariance_run)."""
-    return f"{RESULTS}/{protocol}/runs/{cohesion}/{reduction}/{drive}/seed{seed}/result.json"
+    folder = f"{INVARIANCE_RESULTS}/{protocol}/runs/{cohesion}/{reduction}/{drive}"
+    return f"{folder}/seed{seed}/result.json"
 
 
 def check_runs(root: Path, invariance: dict, protocol: str, comparison: str) -> list[str]:
