@@ -240,8 +240,8 @@ feed:
   # its cycle (one BC band, then one AM band) and moves the switch to where the
   # cycle's end lands nearest the formulation, each powder projected at its latest
   # segment's intake (a powder not yet offered at the volume the other took in;
-  # runplan._held_sequential_feed). The lab's gravimetric feeders
-  # deliver the formulation's ratio; a flood feed does not (a BC sphere finds a hole
+  # runplan._held_sequential_feed). The lab's gravimetric feeders deliver the
+  # formulation's ratio; a flood feed does not (a BC sphere finds a hole
   # in a full layer where an AM sphere does not: case A's flood feed took in 0-1 AM
   # against 1445-2595 BC a segment once its layer was full; case B's, 1182-4915 BC a
   # BC segment against 62-173 AM an AM segment, docs/model.md). 0.02: well inside the

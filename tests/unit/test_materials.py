@@ -22,8 +22,6 @@ def test_config_materials_take_the_named_cohesion_set_and_the_reductions(default
     scale = materials.STUDY_STIFFNESS_DIVISOR / default_config["reductions"]["stiffness_divisor"]
     scale **= default_config["reductions"].get("cohesion_exponent", 1.0)
     for name, ced in default_config["cohesion"].items():
-        if not isinstance(ced, dict):
-            continue
         sim = materials.config_materials(default_config, name)
         for pair, value in materials.pair_map(ced).items():
             assert sim.cohesion_energy_density[pair] == pytest.approx(value * scale)
