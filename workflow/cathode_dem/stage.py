@@ -30,13 +30,12 @@ EXPECTED_ERRORS: tuple[type[BaseException], ...] = (ValueError, RuntimeError, Fi
 class Producer:
     """The rule that writes the results files matching ``pattern``.
 
-    Patterns are relative to ``root`` (None: the study's ``results/{study}/``):
-    ``{name}`` is one path part
-    (reused in ``target`` and ``discard``), ``*`` part of one, ``**`` any depth.
-    ``target`` is the declared output to force (default: the file itself),
-    ``discard`` a folder to delete first because the rule cannot rebuild the file
-    from it, ``beside`` a glob of files the rule writes beside this one, read
-    through it (checked with it).
+    Patterns are relative to ``root`` (None: the study's ``results/{study}/``).
+    In a pattern ``{name}`` is one path part (reused in ``target`` and
+    ``discard``), ``*`` part of one, ``**`` any depth. ``target`` is the declared
+    output to force (default: the file itself), ``discard`` a folder to delete
+    first because the rule cannot rebuild the file from it, ``beside`` a glob of
+    files the rule writes beside this one, read through it (checked with it).
     """
 
     pattern: str
@@ -106,8 +105,9 @@ PRODUCERS: tuple[Producer, ...] = (
 
 def producer_of(path: str | os.PathLike[str], config: dict) -> tuple[Producer, dict] | None:
     """The producer of a results file and the pattern's named parts (None: no rule makes it)."""
+    relative = PurePosixPath(os.path.relpath(os.path.abspath(path)))
     for producer in PRODUCERS:
-        rel = _relative(path, _producer_root(producer, config))
+        rel = _relative_to(relative, _producer_root(producer, config))
         parts = None if rel is None else producer.match(rel)
         if parts is not None:
             return producer, parts
@@ -121,8 +121,8 @@ def _producer_root(producer: Producer, config: dict) -> PurePosixPath:
     return PurePosixPath("results", str(config.get("study", {}).get("name", "")))
 
 
-def _relative(path: str | os.PathLike[str], root: PurePosixPath) -> str | None:
-    relative = PurePosixPath(os.path.relpath(os.path.abspath(path)))
+def _relative_to(relative: PurePosixPath, root: PurePosixPath) -> str | None:
+    """``relative`` (to the working directory) as a path under ``root``, None if outside it."""
     try:
         return str(relative.relative_to(root))
     except ValueError:
