@@ -17,7 +17,13 @@ die sieve a premix?) and the solid fraction of barrel and cone at the end.
 
     python bench/die_curve.py [--die check|extruder] [--divisor 1e6 --divisor 1e4 ...]
         [--speed 1 --speed 0.25 ...] [--cohesion low] [--protocol full] [--max-steps 8e5]
-        [--jobs 2] [--out results/invariance/die_curve_<die>_<cohesion>.json] [--workdir ...]
+        [--overlay bench/overlays/am_rich_plug.yaml ...] [--jobs 2]
+        [--out results/invariance/die_curve_<die>_<cohesion>.json] [--workdir ...]
+
+``--overlay FILE`` (repeatable, in order) deep-merges a YAML file into every preset's
+config, as ``bench/invariance.py`` does: ``bench/overlays/am_rich_plug.yaml`` makes the
+plug of the unmixed AM side of a side-by-side die cone. Its stems join the default
+names (``die_curve_extruder_low_overlay-am_rich_plug.json``).
 
 A point whose relaxation and stroke would take more than ``--max-steps`` steps is
 listed as skipped. The JSON is rewritten as each point finishes (``complete`` false
@@ -41,7 +47,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow"))
 
 from cathode_dem import budget  # noqa: E402
-from cathode_dem.config import preset_configs  # noqa: E402
+from cathode_dem.config import load_overlays, preset_configs  # noqa: E402
 from cathode_dem.invariance.check import run_one, schedule, with_divisor  # noqa: E402
 from cathode_dem.invariance.configuration import (  # noqa: E402
     PROTOCOLS,
@@ -224,6 +230,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--max-steps", type=float, default=8e5, help="skip points needing more steps than this"
     )
+    parser.add_argument(
+        "--overlay",
+        type=Path,
+        action="append",
+        default=[],
+        metavar="FILE",
+        help="YAML deep-merged into every preset's config (repeatable, in order)",
+    )
     parser.add_argument("--jobs", type=int, default=2, help="LIGGGHTS runs at a time")
     parser.add_argument("--out", type=Path, default=None, help="result JSON")
     parser.add_argument("--workdir", type=Path, default=None, help="run folders")
@@ -238,13 +252,19 @@ def main(argv: list[str] | None = None) -> int:
     command = "python bench/die_curve.py " + " ".join(
         shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv)
     )
+    try:
+        overlay = load_overlays(args.overlay)
+    except ValueError as err:
+        raise SystemExit(str(err)) from None
     divisors, fractions = args.divisor or [1e6], args.speed or [1.0]
-    name = f"die_curve_{args.die}_{args.cohesion}"
+    name = f"die_curve_{args.die}_{args.cohesion}" + "".join(
+        f"_overlay-{p.stem}" for p in args.overlay
+    )
     out = args.out or ROOT / "results" / "invariance" / f"{name}.json"
     workdir = args.workdir or ROOT / "results" / "invariance" / f"work_{name}"
     started = time.monotonic()
 
-    configs = preset_configs(args.root)
+    configs = preset_configs(args.root, overlay)
     base = (
         PROTOCOLS[args.protocol]
         if args.die == "check"
@@ -270,6 +290,7 @@ def main(argv: list[str] | None = None) -> int:
         "die_half_angle_deg": protocol.die.half_angle_deg,
         "cohesion": args.cohesion,
         "cohesion_energy_density": configs["default"]["cohesion"][args.cohesion],
+        "overlay": overlay,
         "protocol": asdict(protocol),
         "tip_speed": tip,
         "plug": plug,

@@ -36,24 +36,11 @@ import shlex
 import sys
 from pathlib import Path
 
-import yaml
-
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow"))
 
-from cathode_dem.config import deep_merge  # noqa: E402
+from cathode_dem.config import load_overlays  # noqa: E402
 from cathode_dem.invariance import check, report  # noqa: E402
-
-
-def load_overlays(paths: list[Path]) -> dict:
-    """The YAML files deep-merged in order into one overlay (each must be a mapping)."""
-    merged: dict = {}
-    for path in paths:
-        data = yaml.safe_load(Path(path).read_text()) or {}
-        if not isinstance(data, dict):
-            raise SystemExit(f"--overlay {path}: not a YAML mapping")
-        merged = deep_merge(merged, data)
-    return merged
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -114,7 +101,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.divisor:
         return sweep(args, command.strip())
     mode = "quick" if args.quick else "full"
-    overlay = load_overlays(args.overlay)
+    try:
+        overlay = load_overlays(args.overlay)
+    except ValueError as err:
+        raise SystemExit(str(err)) from None
     # overlay results never take the plain names (invariance[_quick].json, work/)
     tag = "".join(f"_overlay-{p.stem}" for p in args.overlay)
     if tag:

@@ -12,8 +12,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cathode_dem.config import load_overlays, preset_configs
 from cathode_dem.geometry.build import build_geometry
 from cathode_dem.geometry.lab import load_lab_parameters
+from cathode_dem.simulate.materials import config_formulation
 
 from tests.conftest import load_config, read_stl
 
@@ -21,6 +23,25 @@ ROOT = Path(__file__).resolve().parents[2]
 SPEC = importlib.util.spec_from_file_location("die_curve", ROOT / "bench" / "die_curve.py")
 die_curve = importlib.util.module_from_spec(SPEC)
 SPEC.loader.exec_module(die_curve)
+
+
+@pytest.mark.parametrize(
+    ("overlay", "am_volume_fraction"), [("am_rich", 0.937), ("bc_rich", 0.015)]
+)
+def test_plug_overlays_make_the_measured_compositions(
+    overlay: str, am_volume_fraction: float
+) -> None:
+    """bench/overlays: the plugs of docs/model.md, with nothing else of the presets changed."""
+    merged = load_overlays([ROOT / "bench" / "overlays" / f"{overlay}_plug.yaml"])
+    plain, changed = preset_configs(ROOT), preset_configs(ROOT, merged)
+    for preset, config in changed.items():
+        formulation = config_formulation(config)
+        assert formulation.am_volume_fraction == pytest.approx(am_volume_fraction, abs=5e-4)
+        fractions = [c["mass_fraction"] for c in config["formulation"]["components"].values()]
+        assert sum(fractions) == pytest.approx(1.0)
+        assert {k: v for k, v in config.items() if k != "formulation"} == {
+            k: v for k, v in plain[preset].items() if k != "formulation"
+        }
 
 
 def test_extruder_die_has_the_die_meshs_entry_area_length_and_outlet(tmp_path: Path) -> None:

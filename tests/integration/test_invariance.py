@@ -8,7 +8,6 @@ the paper preset is what the check measures, so it is not asserted here.
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import shutil
@@ -19,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from cathode_dem.config import preset_configs
+from cathode_dem.config import load_overlays, preset_configs
 from cathode_dem.invariance import (
     analysis,
     check,
@@ -65,21 +64,12 @@ def quick(tmp_path_factory) -> tuple[dict, Path]:
     return read_json(out), tmp
 
 
-def _bench_module():
-    spec = importlib.util.spec_from_file_location(
-        "bench_invariance", ROOT / "bench" / "invariance.py"
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_overlay_is_merged_into_both_presets(tmp_path) -> None:
     """``--overlay``: the YAML files, merged in order, reach both presets' simulated CED."""
     first, second = tmp_path / "a.yaml", tmp_path / "b.yaml"
     first.write_text(yaml.safe_dump({"cohesion": {"low": {"BC-BC": 1.0e4, "AM-BC": 2.0e4}}}))
     second.write_text(yaml.safe_dump({"cohesion": {"low": {"AM-BC": 9.0e3}}}))
-    overlay = _bench_module().load_overlays([first, second])
+    overlay = load_overlays([first, second])
     assert overlay == {"cohesion": {"low": {"BC-BC": 1.0e4, "AM-BC": 9.0e3}}}
     plain, merged = preset_configs(ROOT), preset_configs(ROOT, overlay)
     for preset in PRESETS:
@@ -92,6 +82,10 @@ def test_overlay_is_merged_into_both_presets(tmp_path) -> None:
         ced = pair_map(settings["materials"]["cohesion_energy_density"])
         assert ced[("BC", "BC")] == pytest.approx(1.0e4 * settings["cohesion_scale"])
     assert merged["paper"]["reductions"]["stiffness_divisor"] == 1000
+    listed = tmp_path / "list.yaml"
+    listed.write_text("- 1\n- 2\n")
+    with pytest.raises(ValueError, match="list.yaml: not a YAML mapping"):
+        load_overlays([first, listed])
 
 
 def test_meshes_pass_the_project_checks_and_the_deck_is_the_projects(tmp_path) -> None:

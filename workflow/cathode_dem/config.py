@@ -301,6 +301,20 @@ def deep_merge(base: dict, overlay: dict) -> dict:
     return out
 
 
+def load_overlays(paths: list[Path]) -> dict:
+    """YAML files deep-merged in order into one overlay for ``preset_configs``.
+
+    Raises ValueError naming a file that is not a YAML mapping.
+    """
+    merged: dict = {}
+    for path in paths:
+        data = yaml.safe_load(Path(path).read_text()) or {}
+        if not isinstance(data, dict):
+            raise ValueError(f"--overlay {path}: not a YAML mapping")
+        merged = deep_merge(merged, data)
+    return merged
+
+
 def preset_configs(root: Path, overlay: dict | None = None) -> dict[str, dict]:
     """The presets as Snakemake sees them: config.yaml, and it with each overlay preset.
 
