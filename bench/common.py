@@ -8,6 +8,7 @@ same run: ``{"case", "figure", "value", "unit", "baseline", "baseline_value",
 
 from __future__ import annotations
 
+import argparse
 import datetime as dt
 import json
 import os
@@ -103,6 +104,26 @@ def write_result(path: Path, name: str, title: str, setup: dict, rows: list[dict
     result = {"name": name, "title": title, "measured": measured, "setup": setup, "rows": rows}
     tmp.write_text(json.dumps(result, indent=1))
     tmp.replace(path)
+
+
+def add_overlay_option(parser: argparse.ArgumentParser, help_text: str) -> None:
+    """``--overlay FILE`` (repeatable): YAML deep-merged into the presets' configs."""
+    parser.add_argument(
+        "--overlay", type=Path, action="append", default=[], metavar="FILE", help=help_text
+    )
+
+
+def read_overlays(paths: list[Path]) -> tuple[dict, str]:
+    """The ``--overlay`` files merged in order (``cathode_dem.config.load_overlays``) and
+    the tag their stems give result names (``_overlay-<stem>`` each); a file that is not
+    a YAML mapping ends the run with that one line."""
+    from cathode_dem.config import load_overlays
+
+    try:
+        overlay = load_overlays(paths)
+    except ValueError as err:
+        raise SystemExit(str(err)) from None
+    return overlay, "".join(f"_overlay-{p.stem}" for p in paths)
 
 
 def case_records(case_dir: Path) -> tuple[dict, Path, list[dict], dict]:

@@ -47,7 +47,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow"))
 
 from cathode_dem import budget  # noqa: E402
-from cathode_dem.config import load_overlays, preset_configs  # noqa: E402
+from cathode_dem.config import preset_configs  # noqa: E402
 from cathode_dem.invariance.check import run_one, schedule, with_divisor  # noqa: E402
 from cathode_dem.invariance.configuration import (  # noqa: E402
     PROTOCOLS,
@@ -59,6 +59,7 @@ from cathode_dem.invariance.configuration import (  # noqa: E402
 from cathode_dem.invariance.running import prepare_plug, read_die_dump  # noqa: E402
 from cathode_dem.io import write_json  # noqa: E402
 from cathode_dem.vocabulary import TYPE_NAMES  # noqa: E402
+from common import add_overlay_option, read_overlays  # noqa: E402
 
 #: Frames dumped over the stroke (at least): the die flow is fitted over the second half.
 FRAMES = 20
@@ -230,14 +231,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--max-steps", type=float, default=8e5, help="skip points needing more steps than this"
     )
-    parser.add_argument(
-        "--overlay",
-        type=Path,
-        action="append",
-        default=[],
-        metavar="FILE",
-        help="YAML deep-merged into every preset's config (repeatable, in order)",
-    )
+    add_overlay_option(parser, "YAML deep-merged into every preset's config (repeatable, in order)")
     parser.add_argument("--jobs", type=int, default=2, help="LIGGGHTS runs at a time")
     parser.add_argument("--out", type=Path, default=None, help="result JSON")
     parser.add_argument("--workdir", type=Path, default=None, help="run folders")
@@ -252,14 +246,9 @@ def main(argv: list[str] | None = None) -> int:
     command = "python bench/die_curve.py " + " ".join(
         shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv)
     )
-    try:
-        overlay = load_overlays(args.overlay)
-    except ValueError as err:
-        raise SystemExit(str(err)) from None
+    overlay, tag = read_overlays(args.overlay)
     divisors, fractions = args.divisor or [1e6], args.speed or [1.0]
-    name = f"die_curve_{args.die}_{args.cohesion}" + "".join(
-        f"_overlay-{p.stem}" for p in args.overlay
-    )
+    name = f"die_curve_{args.die}_{args.cohesion}{tag}"
     out = args.out or ROOT / "results" / "invariance" / f"{name}.json"
     workdir = args.workdir or ROOT / "results" / "invariance" / f"work_{name}"
     started = time.monotonic()

@@ -39,8 +39,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow"))
 
-from cathode_dem.config import load_overlays  # noqa: E402
 from cathode_dem.invariance import check, report  # noqa: E402
+from common import add_overlay_option, read_overlays  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -72,14 +72,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--root", type=Path, default=ROOT, help="repository with config/ (default: this one)"
     )
-    parser.add_argument(
-        "--overlay",
-        type=Path,
-        action="append",
-        default=[],
-        metavar="FILE",
-        help="YAML deep-merged into both presets' configs (repeatable, in order)",
-    )
+    add_overlay_option(parser, "YAML deep-merged into both presets' configs (repeatable, in order)")
     parser.add_argument(
         "--divisor",
         type=float,
@@ -101,12 +94,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.divisor:
         return sweep(args, command.strip())
     mode = "quick" if args.quick else "full"
-    try:
-        overlay = load_overlays(args.overlay)
-    except ValueError as err:
-        raise SystemExit(str(err)) from None
+    overlay, tag = read_overlays(args.overlay)
     # overlay results never take the plain names (invariance[_quick].json, work/)
-    tag = "".join(f"_overlay-{p.stem}" for p in args.overlay)
     if tag:
         tag = f"_{args.cohesion}{tag}"
     out = args.out or ROOT / "results" / "invariance" / (

@@ -20,6 +20,7 @@ from cathode_dem.simulate.materials import config_formulation
 from tests.conftest import load_config, read_stl
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "bench"))  # die_curve imports the benchmarks' common module
 SPEC = importlib.util.spec_from_file_location("die_curve", ROOT / "bench" / "die_curve.py")
 die_curve = importlib.util.module_from_spec(SPEC)
 SPEC.loader.exec_module(die_curve)
