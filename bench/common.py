@@ -106,10 +106,16 @@ def write_result(path: Path, name: str, title: str, setup: dict, rows: list[dict
     tmp.replace(path)
 
 
-def add_overlay_option(parser: argparse.ArgumentParser, help_text: str) -> None:
-    """``--overlay FILE`` (repeatable): YAML deep-merged into the presets' configs."""
+def add_preset_options(parser: argparse.ArgumentParser, overlay_help: str) -> None:
+    """The options that choose the presets' config: ``--root`` (the repository with
+    ``config/``), ``--cohesion`` (its set) and ``--overlay FILE`` (repeatable: YAML
+    deep-merged into the presets' configs)."""
     parser.add_argument(
-        "--overlay", type=Path, action="append", default=[], metavar="FILE", help=help_text
+        "--root", type=Path, default=ROOT, help="repository with config/ (default: this one)"
+    )
+    parser.add_argument("--cohesion", default="low", help="cohesion set of config (low, high)")
+    parser.add_argument(
+        "--overlay", type=Path, action="append", default=[], metavar="FILE", help=overlay_help
     )
 
 

@@ -59,7 +59,7 @@ from cathode_dem.invariance.configuration import (  # noqa: E402
 from cathode_dem.invariance.running import prepare_plug, read_die_dump  # noqa: E402
 from cathode_dem.io import write_json  # noqa: E402
 from cathode_dem.vocabulary import TYPE_NAMES  # noqa: E402
-from common import add_overlay_option, read_overlays  # noqa: E402
+from common import add_preset_options, read_overlays  # noqa: E402
 
 #: Frames dumped over the stroke (at least): the die flow is fitted over the second half.
 FRAMES = 20
@@ -221,7 +221,6 @@ def main(argv: list[str] | None = None) -> int:
         metavar="F",
         help="piston speed as a fraction of the case-C flight-tip speed (repeatable; default 1)",
     )
-    parser.add_argument("--cohesion", default="low", help="cohesion set of config (low, high)")
     parser.add_argument(
         "--protocol",
         default="full",
@@ -231,13 +230,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--max-steps", type=float, default=8e5, help="skip points needing more steps than this"
     )
-    add_overlay_option(parser, "YAML deep-merged into every preset's config (repeatable, in order)")
+    add_preset_options(parser, "YAML deep-merged into every preset's config (repeatable, in order)")
     parser.add_argument("--jobs", type=int, default=2, help="LIGGGHTS runs at a time")
     parser.add_argument("--out", type=Path, default=None, help="result JSON")
     parser.add_argument("--workdir", type=Path, default=None, help="run folders")
-    parser.add_argument(
-        "--root", type=Path, default=ROOT, help="repository with config/ (default: this one)"
-    )
     args = parser.parse_args(argv)
     if any(d <= 0 for d in args.divisor) or any(f <= 0 for f in args.speed):
         raise SystemExit("--divisor and --speed must be > 0")

@@ -40,7 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow"))
 
 from cathode_dem.invariance import check, report  # noqa: E402
-from common import add_overlay_option, read_overlays  # noqa: E402
+from common import add_preset_options, read_overlays  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -54,7 +54,6 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="result JSON (default results/invariance/invariance[_quick].json)",
     )
-    parser.add_argument("--cohesion", default="low", help="cohesion set of config (low, high)")
     parser.add_argument(
         "--workdir",
         type=Path,
@@ -69,10 +68,7 @@ def main(argv: list[str] | None = None) -> int:
         help="screw flight-tip diameter for the piston speed (m); default: the modelled "
         "screws' largest tip diameter from config and the lab geometry",
     )
-    parser.add_argument(
-        "--root", type=Path, default=ROOT, help="repository with config/ (default: this one)"
-    )
-    add_overlay_option(parser, "YAML deep-merged into both presets' configs (repeatable, in order)")
+    add_preset_options(parser, "YAML deep-merged into both presets' configs (repeatable, in order)")
     parser.add_argument(
         "--divisor",
         type=float,
