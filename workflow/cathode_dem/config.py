@@ -250,8 +250,9 @@ def check_semantics(config: dict, root: Path = ROOT) -> None:
             "simulation.segment_revolutions must not exceed it",
             root,
         )
-    window = config["steady_state"]["window_segments"] * sim["segment_revolutions"]
-    if window > sim["max_revolutions"] * (1.0 + 1e-9):
+    window_segments = config["steady_state"]["window_segments"]
+    if window_outlasts_run(window_segments, sim):
+        window = window_segments * sim["segment_revolutions"]
         raise derived_error(
             config,
             (
@@ -265,6 +266,13 @@ def check_semantics(config: dict, root: Path = ROOT) -> None:
             "extruder could never be detected",
             root,
         )
+
+
+def window_outlasts_run(window_segments: int, simulation: dict) -> bool:
+    """Is a stop window of ``window_segments`` segments longer than the run
+    (``simulation.max_revolutions``)? A stationary extruder could then never be seen."""
+    revolutions = window_segments * simulation["segment_revolutions"]
+    return revolutions > simulation["max_revolutions"] * (1.0 + 1e-9)
 
 
 def check_figures(config: dict, case_names: list[str]) -> None:

@@ -15,7 +15,13 @@ from pathlib import Path
 
 from cathode_dem import verdicts
 from cathode_dem.cases.table import read_cases
-from cathode_dem.config import ROOT, check_figures, check_semantics, validate_schema
+from cathode_dem.config import (
+    ROOT,
+    check_figures,
+    check_semantics,
+    validate_schema,
+    window_outlasts_run,
+)
 from cathode_dem.geometry.lab import check_lab_parameters
 from cathode_dem.simulate.steady_state import window_segments
 
@@ -45,8 +51,8 @@ def stop_window_warnings(config: dict, cases: list[dict]) -> list[str]:
     lines = []
     for case in cases:
         window = window_segments(config["steady_state"], case["feeding"], cycle)
-        revolutions = window * sim["segment_revolutions"]
-        if revolutions > sim["max_revolutions"] * (1.0 + 1e-9):
+        if window_outlasts_run(window, sim):
+            revolutions = window * sim["segment_revolutions"]
             lines.append(
                 f"case {case['case']} ({case['feeding']} feed) cannot stop on a steady "
                 f"state: its window of {window} segments ({revolutions:g} revolutions; "
