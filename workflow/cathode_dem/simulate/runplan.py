@@ -100,17 +100,18 @@ def segment_feed(plan: dict, segment: int, before: list[dict] | None = None) -> 
     if share is None:
         return am, bc
     if feeding == "sequential":
-        return _held_sequential_feed(plan, segment, before, hold)
+        return _held_sequential_feed(plan, segment, before, fed, hold)
     if abs(share - target) <= hold:
         return am, bc
     return (0, bc) if share > target else (am, 0)
 
 
 def _held_sequential_feed(
-    plan: dict, segment: int, before: list[dict], hold: float
+    plan: dict, segment: int, before: list[dict], fed: dict[str, float], hold: float
 ) -> tuple[int, int]:
     """A held sequential feed: each cycle one BC band, then one AM band, whose switch
-    falls where the cycle ends nearest the formulation.
+    falls where the cycle ends nearest the formulation (``fed``: each powder's mass fed
+    in the segments ``before``, not all zero).
 
     A cycle that has offered AM offers AM to its end. Before that, each choice (BC now
     and AM for the rest of the cycle, or AM from now on) is projected to AM's share of
@@ -131,7 +132,6 @@ def _held_sequential_feed(
         return 1, 0
     per_segment = plan["segment_steps"] * plan["dt"]
     density = plan["materials"]["density"]
-    fed = {t: sum(s["mass_in"][t] for s in before) for t in PARTICLE_TYPES}
     latest = {}  # each offered powder's intake in the latest segment offering it
     for ptype in PARTICLE_TYPES:
         offering = [s for s in before if s["feed"][ptype]]
