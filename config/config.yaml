@@ -236,7 +236,9 @@ feed:
   # Hold the fed composition at the formulation (runplan.segment_feed): after each
   # segment, AM's share of the solid volume fed so far is compared with the
   # formulation's; more than this above it, the next segment offers only BC, more
-  # than this below, only AM (premix and side-by-side feeds). A sequential feed keeps
+  # than this below, only AM, until the share crosses the formulation (premix and
+  # side-by-side feeds; released at the band's edge, the fed share would stay at that
+  # edge: held case A took in AM at 0.320, docs/model.md). A sequential feed keeps
   # its cycle (one BC band, then one AM band) and moves the switch to where the
   # cycle's end lands nearest the formulation, each powder projected at its latest
   # segment's intake (a powder not yet offered at the volume the other took in;

@@ -79,6 +79,28 @@ def test_held_feed_offers_only_the_powder_that_is_behind(default_config, plan_ge
     assert runplan.segment_feed(plan, 10, history[:9] + [_fed(plan, 0.0, 0.05)]) == (1, 1)
 
 
+@pytest.mark.parametrize("feeding", ["premix", "side_by_side"])
+def test_held_feed_holds_until_the_share_crosses_the_formulation(
+    default_config, plan_geometry, feeding
+):
+    default_config["feed"]["hold_formulation_within"] = 0.02
+    plan = _plan(default_config, plan_geometry, feeding)
+    phi = plan["formulation"]["am_volume_fraction"]
+    behind = [_fed(plan, phi - 0.01, 1 - phi + 0.01)]  # AM behind, inside the band
+    ahead = [_fed(plan, phi + 0.01, 1 - phi - 0.01)]  # AM ahead, inside the band
+    # no hold before: inside the band both powders are offered
+    assert runplan.segment_feed(plan, 5, behind) == (1, 1)
+    # after a segment that offered AM alone, AM alone until the share reaches the formulation
+    assert runplan.segment_feed(plan, 5, behind + [_fed(plan, 0.0, 0.0, (1, 0))]) == (1, 0)
+    assert runplan.segment_feed(plan, 5, ahead + [_fed(plan, 0.0, 0.0, (1, 0))]) == (1, 1)
+    # and BC alone, after a segment that offered BC alone, until it falls to it
+    assert runplan.segment_feed(plan, 5, ahead + [_fed(plan, 0.0, 0.0, (0, 1))]) == (0, 1)
+    assert runplan.segment_feed(plan, 5, behind + [_fed(plan, 0.0, 0.0, (0, 1))]) == (1, 1)
+    # a share outside the band holds whatever the last segment offered
+    far = [_fed(plan, phi + 0.05, 1 - phi - 0.05), _fed(plan, 0.0, 0.0, (1, 0))]
+    assert runplan.segment_feed(plan, 5, far) == (0, 1)
+
+
 def test_unheld_feed_keeps_its_schedule(default_config, plan_geometry):
     for feeding in FEEDING_STRATEGIES:
         plan = _plan(default_config, plan_geometry, feeding)

@@ -84,9 +84,11 @@ def segment_feed(plan: dict, segment: int, before: list[dict] | None = None) -> 
     flood feed whose powders do not enter alike (a BC sphere finds a hole in a full
     layer where an AM sphere does not) still takes in the formulation, as the lab's
     gravimetric feeders deliver it. A simultaneous feed (premix, side by side) more than
-    the tolerance above the formulation offers only BC, more than it below only AM. A
-    sequential feed keeps its cycle and its order and moves the cycle's switch from BC
-    to AM (``_held_sequential_feed``).
+    the tolerance above the formulation offers only BC, more than it below only AM, and
+    keeps holding until the share crosses the formulation (a hold released at the band's
+    edge would keep the fed share at that edge: a segment offering both takes in the
+    powder that was ahead). A sequential feed keeps its cycle and its order and moves
+    the cycle's switch from BC to AM (``_held_sequential_feed``).
     """
     feeding = plan["feeding"]
     cycle = plan["sequential_cycle_segments"]
@@ -101,9 +103,14 @@ def segment_feed(plan: dict, segment: int, before: list[dict] | None = None) -> 
         return am, bc
     if feeding == "sequential":
         return _held_sequential_feed(plan, segment, before, fed, hold)
-    if abs(share - target) <= hold:
-        return am, bc
-    return (0, bc) if share > target else (am, 0)
+    if abs(share - target) > hold:
+        return (0, bc) if share > target else (am, 0)
+    latest = before[-1]["feed"]
+    if latest["AM"] and not latest["BC"] and share < target:
+        return am, 0
+    if latest["BC"] and not latest["AM"] and share > target:
+        return 0, bc
+    return am, bc
 
 
 def _held_sequential_feed(
