@@ -5,12 +5,18 @@ Sums ``results/{study}/benchmarks/**/*.tsv`` (one file per job: ``s``, ``max_rss
 file name for top-level files) into ``results/{study}/benchmarks.tsv``. Jobs
 without a ``benchmark:`` directive (small tables, logs) are not counted.
 Run it after a study: ``.venv/bin/python bench/stage_times.py --study default``.
+
+Each case's ``run.json`` adds a row of its own: the wall time of every segment it ran
+against what ``snakemake -n`` predicted for its revolutions (``cost``). A benchmark file
+counts only the invocation that finished a job; a killed and resumed simulation's
+``run.json`` counts every segment.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import json
 from pathlib import Path
 
 from common import ROOT, row, write_result
@@ -61,6 +67,41 @@ def stage_table(results: Path) -> list[dict]:
     return out
 
 
+#: How far a case's measured wall time may lie from its prediction (issue 20, item 4).
+PREDICTION_TOLERANCE = 0.3
+
+
+def case_cost_rows(results: Path, study: str) -> list[dict]:
+    """One row per simulated case: its segments' wall time (``run.json`` ``cost``) over
+    the wall time ``snakemake -n`` predicts for the revolutions it ran."""
+    rows = []
+    for path in sorted((results / "sim").glob("*/run.json")):
+        cost = json.loads(path.read_text()).get("cost")
+        if not cost:
+            continue
+        measured, predicted = cost["measured"], cost["predicted"]
+        ratio = measured["wall_time"] / predicted["wall_time"]
+        rows.append(
+            row(
+                f"study {study}",
+                f"simulate {path.parent.name}, every segment ({cost['revolutions']:.2f} rev)",
+                measured["wall_time"],
+                "s",
+                "predicted (snakemake -n)",
+                predicted["wall_time"],
+                target=f"within {PREDICTION_TOLERANCE:.0%}",
+                met=abs(ratio - 1.0) <= PREDICTION_TOLERANCE,
+                note=(
+                    f"{ratio - 1.0:+.0%} off the prediction; particles "
+                    f"{measured['particles']} of {predicted['particles']:.0f} predicted; "
+                    f"{measured['particle_steps_per_second']:.3g} of "
+                    f"{predicted['particle_steps_per_second']:.3g} particle-steps/s"
+                ),
+            )
+        )
+    return rows
+
+
 def write_table(table: list[dict], path: Path) -> None:
     lines = ["\t".join(COLUMNS)]
     for r in table:
@@ -91,6 +132,7 @@ def run(study: str, results_root: Path, out: Path) -> None:
         )
         for r in table
     ]
+    rows += case_cost_rows(results, study)
     if not table:
         rows.append(
             row(

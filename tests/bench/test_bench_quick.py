@@ -23,6 +23,19 @@ def test_quick_run_writes_tables(tmp_path: Path) -> None:
         (bench / "simulate" / f"{case}.tsv").write_text(
             BENCH_TSV + f"{s}\t0:01:40\t300\t0\t0\t0\t0\t0\t95\t{s}\n"
         )
+    for case, measured, predicted in (("A", 5000.0, 7400.0), ("C", 7423.0, 7395.0)):
+        (tmp_path / f"results/default/sim/{case}").mkdir(parents=True)
+        cost = {
+            "predicted": {"particles": 61949.1, "wall_time": predicted},
+            "measured": {
+                "particles": 54686,
+                "wall_time": measured,
+                "particle_steps_per_second": 1.15e6,
+            },
+            "revolutions": 4.0,
+        }
+        cost["predicted"]["particle_steps_per_second"] = 1.4e6
+        (tmp_path / f"results/default/sim/{case}/run.json").write_text(json.dumps({"cost": cost}))
     out = tmp_path / "BENCHMARKS.md"
     cmd = [
         sys.executable,
@@ -52,6 +65,10 @@ def test_quick_run_writes_tables(tmp_path: Path) -> None:
     for who in ("pyamg SA", "pyamg RS"):  # our multigrid vs pyamg's in the same CG
         assert f"| CG tol 1e-6 set-up + solve, ours vs {who} |" in text, who
     assert "| keep our multigrid: better pyamg's set-up + solve / ours |" in text
+    # each case's segments against its prediction: A 0.68 (missed), C 1.004 (met)
+    assert "| simulate A, every segment (4.00 rev) | 5000 | s | predicted (snakemake -n)" in text
+    assert "| 0.6757 | within 30% | **no** | -32% off the prediction; particles 54686" in text
+    assert "| 1.004 | within 30% | yes | +0% off the prediction" in text
     table = (tmp_path / "results/default/benchmarks.tsv").read_text().splitlines()
     assert table[0].split("\t")[:3] == ["stage", "jobs", "wall_time_s"]
     rows = {line.split("\t")[0]: line.split("\t") for line in table[1:]}
