@@ -470,6 +470,7 @@ def test_fig2_shows_this_geometry_and_the_preset_particles(
     built: tuple[dict, Path], tmp_path: Path
 ) -> None:
     from cathode_dem.figures.fig2_geometry import render_fig2_geometry
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.image import imread
 
     geo, out = built
@@ -485,6 +486,11 @@ def test_fig2_shows_this_geometry_and_the_preset_particles(
     shown = [t.get_text() for ax in fig.axes for t in ax.texts]
     for name, diameter in (("AM", AM_DIAMETER), ("BC", BC_DIAMETER)):
         assert f"{name} {diameter * 1e6:g} µm" in shown
+    # the particle labels are not hidden under panel (c)'s table
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    table_box = fig.axes[-1].get_window_extent(renderer)
+    for label in fig.axes[1].texts:
+        assert not label.get_window_extent(renderer).overlaps(table_box), label.get_text()
     cells = fig.axes[-1].tables[0].get_celld()
     table = {cells[r, 0].get_text().get_text(): cells[r, 1].get_text().get_text() for r, _ in cells}
     sc = geo["scaled"]

@@ -137,7 +137,9 @@ def render_fig2_geometry(
         geometry_dir, geo, whole_focus, 0.5 * (z1 - z0), (700, 1200), spheres=[]
     )
     r_out, z_die = geo["filament"]["radius"], geo["scaled"]["z_die_top"]
-    am_centre = np.array([r_out + 2.0 * am_diameter, 0.0, -2.0 * am_diameter])
+    # left of the filament, labelled towards panel (a): to the right, panel (c)'s table
+    # would cover the labels
+    am_centre = np.array([-(r_out + 2.0 * am_diameter), 0.0, -2.0 * am_diameter])
     bc_centre = am_centre + np.array([0.0, 0.0, -2.0 * am_diameter])
     spheres = [
         (am_centre, 0.5 * am_diameter, TYPE_COLOURS["AM"]),
@@ -175,7 +177,8 @@ def render_fig2_geometry(
         ax_b.annotate(
             f"{label} {diameter * 1e6:g} µm",
             (px, py),
-            xytext=(px + 0.06 * width, py),
+            xytext=(px - 0.06 * width, py),
+            ha="right",
             va="center",
             color=TYPE_COLOURS[label],
             arrowprops={"arrowstyle": "-", "lw": 0.5, "color": TYPE_COLOURS[label]},
