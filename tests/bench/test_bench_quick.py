@@ -26,7 +26,11 @@ def test_quick_run_writes_tables(tmp_path: Path) -> None:
     for case, measured, predicted in (("A", 5000.0, 7400.0), ("C", 7423.0, 7395.0)):
         (tmp_path / f"results/default/sim/{case}").mkdir(parents=True)
         cost = {
-            "predicted": {"particles": 61949.1, "wall_time": predicted},
+            "predicted": {
+                "particles": 61949.1,
+                "wall_time": predicted,
+                "particle_steps_per_second": 1.4e6,
+            },
             "measured": {
                 "particles": 54686,
                 "wall_time": measured,
@@ -34,7 +38,6 @@ def test_quick_run_writes_tables(tmp_path: Path) -> None:
             },
             "revolutions": 4.0,
         }
-        cost["predicted"]["particle_steps_per_second"] = 1.4e6
         (tmp_path / f"results/default/sim/{case}/run.json").write_text(json.dumps({"cost": cost}))
     out = tmp_path / "BENCHMARKS.md"
     cmd = [
