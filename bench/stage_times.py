@@ -77,10 +77,10 @@ def case_cost_rows(results: Path, study: str) -> list[dict]:
     rows = []
     for path in sorted((results / "sim").glob("*/run.json")):
         cost = json.loads(path.read_text()).get("cost")
-        if not cost:
+        ratio = cost and cost["measured_over_predicted"]["wall_time"]
+        if ratio is None:  # no cost recorded, or no revolution run to compare
             continue
         measured, predicted = cost["measured"], cost["predicted"]
-        ratio = measured["wall_time"] / predicted["wall_time"]
         rows.append(
             row(
                 f"study {study}",

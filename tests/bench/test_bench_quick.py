@@ -36,6 +36,7 @@ def test_quick_run_writes_tables(tmp_path: Path) -> None:
                 "wall_time": measured,
                 "particle_steps_per_second": 1.15e6,
             },
+            "measured_over_predicted": {"wall_time": measured / predicted},
             "revolutions": 4.0,
         }
         (tmp_path / f"results/default/sim/{case}/run.json").write_text(json.dumps({"cost": cost}))

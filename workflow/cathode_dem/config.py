@@ -251,8 +251,8 @@ def check_semantics(config: dict, root: Path = ROOT) -> None:
             root,
         )
     window_segments = config["steady_state"]["window_segments"]
-    if window_outlasts_run(window_segments, sim):
-        window = window_segments * sim["segment_revolutions"]
+    window = outlasting_window(window_segments, sim)
+    if window is not None:
         raise derived_error(
             config,
             (
@@ -268,11 +268,12 @@ def check_semantics(config: dict, root: Path = ROOT) -> None:
         )
 
 
-def window_outlasts_run(window_segments: int, simulation: dict) -> bool:
-    """Is a stop window of ``window_segments`` segments longer than the run
-    (``simulation.max_revolutions``)? A stationary extruder could then never be seen."""
+def outlasting_window(window_segments: int, simulation: dict) -> float | None:
+    """The screw revolutions of a stop window of ``window_segments`` segments if it is
+    longer than the run (``simulation.max_revolutions``), else None: a window that
+    outlasts the run could never see a stationary extruder."""
     revolutions = window_segments * simulation["segment_revolutions"]
-    return revolutions > simulation["max_revolutions"] * (1.0 + 1e-9)
+    return revolutions if revolutions > simulation["max_revolutions"] * (1.0 + 1e-9) else None
 
 
 def check_figures(config: dict, case_names: list[str]) -> None:

@@ -19,8 +19,8 @@ from cathode_dem.config import (
     ROOT,
     check_figures,
     check_semantics,
+    outlasting_window,
     validate_schema,
-    window_outlasts_run,
 )
 from cathode_dem.geometry.lab import check_lab_parameters
 from cathode_dem.simulate.steady_state import window_segments
@@ -51,8 +51,8 @@ def stop_window_warnings(config: dict, cases: list[dict]) -> list[str]:
     lines = []
     for case in cases:
         window = window_segments(config["steady_state"], case["feeding"], cycle)
-        if window_outlasts_run(window, sim):
-            revolutions = window * sim["segment_revolutions"]
+        revolutions = outlasting_window(window, sim)
+        if revolutions is not None:
             lines.append(
                 f"case {case['case']} ({case['feeding']} feed) cannot stop on a steady "
                 f"state: its window of {window} segments ({revolutions:g} revolutions; "
