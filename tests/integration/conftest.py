@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -60,6 +61,18 @@ def snakemake(
             f"{proc.stdout[-5000:]}\n{proc.stderr[-8000:]}"
         )
     return proc
+
+
+def scheduled(workdir: Path, *targets: str, config: tuple[str, ...] = SMOKE) -> dict[str, int]:
+    """Jobs ``snakemake -n`` would run: {rule: count} from its job stats."""
+    out = snakemake(workdir, "-n", *targets, *config).stdout
+    if "Job stats:" not in out:
+        assert "Nothing to be done" in out, out[-3000:]
+        return {}
+    table = out.split("Job stats:", 1)[1].split("\n\n", 1)[0]
+    jobs = dict(re.findall(r"^(\w+)\s+(\d+)\s*$", table, flags=re.MULTILINE))
+    jobs.pop("total", None)
+    return {rule: int(n) for rule, n in jobs.items()}
 
 
 @pytest.fixture(scope="session")

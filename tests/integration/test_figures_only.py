@@ -23,7 +23,7 @@ from PIL import Image
 
 from tests import figure_checks as fc
 from tests.conftest import load_config
-from tests.integration.conftest import SMOKE, snakemake
+from tests.integration.conftest import SMOKE, scheduled, snakemake
 
 pytestmark = pytest.mark.integration
 
@@ -45,18 +45,6 @@ FIGURE_RULES = {
     "movies",
     "all",
 }
-
-
-def scheduled(workdir: Path, *targets: str) -> dict[str, int]:
-    """Jobs ``snakemake -n`` would run: {rule: count} from its job stats."""
-    out = snakemake(workdir, "-n", *targets, *SMOKE).stdout
-    if "Job stats:" not in out:
-        assert "Nothing to be done" in out, out[-3000:]
-        return {}
-    table = out.split("Job stats:", 1)[1].split("\n\n", 1)[0]
-    jobs = dict(re.findall(r"^(\w+)\s+(\d+)\s*$", table, flags=re.MULTILINE))
-    jobs.pop("total", None)
-    return {rule: int(n) for rule, n in jobs.items()}
 
 
 def edit(path: Path) -> None:
