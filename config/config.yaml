@@ -280,7 +280,10 @@ simulation:
   segment_revolutions: 0.1  # per restartable segment
   thermo_per_segment: 5
   max_revolutions: 4.0
-  mpi_ranks: 1  # measured: 2 ranks are slower than 1 on a 2-vCPU machine
+  # One rank per case: rule all runs two cases at a time on 2 cores. A case alone
+  # (case E's dense extruder, 5.2e4 particles, 8364 steps) ran 1.38 times faster on
+  # 2 ranks (processors 1 1 2) than on 1 (docs/model.md, "Cost").
+  mpi_ranks: 1
   # The skin only sets how many pairs a step checks and how often the lists are
   # rebuilt, not which contacts exist. Measured on case C's dense extruder (4.4e4
   # particles at 1.2 revolutions, 1672 steps, alone on a core; bench/neighbor.py):
