@@ -306,3 +306,13 @@ def test_the_rank_warning_names_the_key_that_set_the_ranks(default_config):
     crowded = _check(deep_merge(default_config, overlay))
     lines = budget.rank_warnings(crowded)
     assert len(lines) == 1 and lines[0].startswith("case E: simulation.speed_mpi_ranks = 512")
+
+
+def test_a_memory_refusal_names_the_key_that_set_the_cases_ranks(default_config):
+    overlay = {"simulation": {"speed_mpi_ranks": 512}}
+    with pytest.raises(ConfigError) as err:
+        _check(deep_merge(default_config, overlay))
+    message = str(err.value)
+    assert message.startswith("case E (50 rpm): predicted") and "memory" in message, message
+    assert "simulation.speed_mpi_ranks = 512" in message, message
+    assert "simulation.mpi_ranks" not in message, message

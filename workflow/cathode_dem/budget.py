@@ -228,7 +228,7 @@ def check(config: dict, cases: list[dict], root: Path = ROOT) -> list[dict]:
                 continue
             if keys is None:  # memory: the larger of the two jobs
                 keys = (
-                    (*_PARTICLE_KEYS, "simulation.mpi_ranks")
+                    (*_PARTICLE_KEYS, p["ranks_key"])
                     if p["simulate_memory_mb"] >= p["properties_memory_mb"]
                     else _VOXEL_KEYS
                 )
