@@ -25,6 +25,24 @@ PARTICLE_STEPS_PER_SECOND = 1.4e6
 #: (docs/notes, 2026-12-24, the study's screw length), so 0.35 is kept for every count.
 PARALLEL_EFFICIENCY = 0.35
 
+#: Resident memory of LIGGGHTS per particle a rank holds (its own and its ghosts): 312 MB
+#: for the study's 2.2e5-particle packed start on one rank, 200-205 MB per rank for
+#: 1.14e5 each on two ranks, flowing (docs/notes, 2026-12-24 and 2026-12-25, the study's
+#: screw length), each less ``RANK_BASE_MB``.
+MB_PER_PARTICLE = 1.3e-3
+
+#: A LIGGGHTS rank's memory before particles: 63 MB holding the reduction check's
+#: ~4900-particle plug.
+RANK_BASE_MB = 60.0
+
+#: The Python driver of a simulate job: 294 MB at its peak, packing the study's
+#: 2.2e5-particle start.
+DRIVER_MB = 400.0
+
+#: Room above the measured memory: contact histories grow as the paste compacts, and a
+#: cluster job killed for memory loses its allocation.
+MEMORY_MARGIN = 1.5
+
 
 def estimate_cost(plan: dict, particle_steps_per_second: float = PARTICLE_STEPS_PER_SECOND) -> dict:
     """Predicted cost of a case at its maximum length, and its cluster request.
@@ -34,7 +52,7 @@ def estimate_cost(plan: dict, particle_steps_per_second: float = PARTICLE_STEPS_
     measured single-core rate of this contact model, shared by the ranks at
     ``PARALLEL_EFFICIENCY``. Returns the particles (and their parts), steps,
     particle-steps and predicted seconds, and the request: runtime (minutes, with a
-    margin) and memory (MB).
+    margin) and memory (MB, ``memory_mb``).
     """
     d = plan["materials"]["diameter"]
     phi = plan["formulation"]["am_volume_fraction"]
@@ -61,8 +79,30 @@ def estimate_cost(plan: dict, particle_steps_per_second: float = PARTICLE_STEPS_
         "seconds": seconds,
         "particle_steps_per_second": particle_steps_per_second,
         "runtime_minutes": max(10, math.ceil(1.5 * seconds / 60.0) + 5),
-        "mem_mb": max(1000, math.ceil(500 + 2e-3 * particles) * ranks),
+        "mem_mb": max(1000, math.ceil(memory_mb(plan, particles))),
     }
+
+
+def ghost_share(plan: dict) -> float:
+    """Ghost particles over owned ones under the plan's ``processors`` grid: each cut
+    axis adds, per subdomain, two layers one interaction cutoff (the largest diameter
+    plus the neighbour skin) thick."""
+    grid = [int(n) for n in plan["processors"].split()]
+    box = plan["box"]
+    cutoff = max(plan["materials"]["diameter"].values()) + plan["neighbor_skin"]
+    return sum(
+        2.0 * cutoff * n / (box[2 * axis + 1] - box[2 * axis])
+        for axis, n in enumerate(grid)
+        if n > 1
+    )
+
+
+def memory_mb(plan: dict, particles: float) -> float:
+    """Predicted memory of a simulate job (MB): the driver, each rank's base and the
+    particles with their ghosts at ``MB_PER_PARTICLE``, times ``MEMORY_MARGIN``."""
+    ranks = plan["mpi_ranks"]
+    held = particles * (1.0 + ghost_share(plan))
+    return MEMORY_MARGIN * (DRIVER_MB + ranks * RANK_BASE_MB + MB_PER_PARTICLE * held)
 
 
 def cluster_request(plan_path: str, attempt: int) -> dict:
