@@ -46,3 +46,12 @@ def test_table_compares_the_plans_slabs_with_the_best_grid():
     assert rows[0]["best_over_slab_speed"] == pytest.approx(1.0)
     assert rows[1]["slab"]["grid"] == "1 1 4"
     assert rows[1]["best_over_slab_speed"] == pytest.approx(2.0, rel=0.1)
+
+
+def test_a_tie_goes_to_the_plans_slabs_along_z():
+    # a lattice of 4 x 4 x 16 cell centres: every grid of 8 bricks whose counts divide it
+    # is perfect, "1 1 8" among them
+    cells = np.array([4, 4, 16])
+    x = (np.indices(cells).reshape(3, -1).T + 0.5) / cells * [1.0, 1.0, 4.0]
+    assert dec.grid_report(x, BOX, (2, 2, 2))["imbalance"] == 1.0
+    assert dec.best_grid(x, BOX, 8)["grid"] == "1 1 8"

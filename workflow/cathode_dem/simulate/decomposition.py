@@ -59,9 +59,11 @@ def grid_report(x: np.ndarray, box: list[float], grid: tuple[int, int, int]) -> 
 
 
 def best_grid(x: np.ndarray, box: list[float], ranks: int) -> dict:
-    """The grid of ``ranks`` with the smallest imbalance (ties: the fewest cuts across z)."""
-    reports = [grid_report(x, box, g) for g in grids(ranks)]
-    return min(reports, key=lambda r: (round(r["imbalance"], 6), -int(r["grid"].split()[2])))
+    """The grid of ``ranks`` with the smallest imbalance (ties: the most bricks along z,
+    the plan's own ``1 1 N`` first)."""
+    ranked = sorted(grids(ranks), key=lambda g: (g[2], g[1]), reverse=True)
+    reports = [grid_report(x, box, g) for g in ranked]
+    return min(reports, key=lambda r: round(r["imbalance"], 6))
 
 
 def decomposition_table(x: np.ndarray, box: list[float], rank_counts: list[int]) -> list[dict]:
