@@ -12,12 +12,9 @@ import argparse
 
 from cathode_dem.cases.table import read_cases
 from cathode_dem.config import ROOT, deep_merge, preset_configs
-from cathode_dem.simulate.cost import PARALLEL_EFFICIENCY
+from cathode_dem.simulate.cost import IMBALANCE, speedup
 
 RANKS = (16, 32, 64, 128)
-#: The fullest brick over the mean of ``processors 1 1 N`` on the study's screw length
-#: after 0.1 revolution (docs/notes/2026-12-24-study-screws-first-segments.md).
-IMBALANCE = {16: 2.26, 32: 2.38, 64: 2.39, 128: 2.43}
 
 
 def allocation_rows(ranks: tuple[int, ...] = RANKS, imbalance: dict | None = None) -> list[dict]:
@@ -39,7 +36,7 @@ def allocation_rows(ranks: tuple[int, ...] = RANKS, imbalance: dict | None = Non
                 "study_days": max(days.values()),
                 "study_ranks": n * len(preds),
                 "core_hours": sum(p["hours"] * p["mpi_ranks"] for p in preds),
-                "speedup": 1 + PARALLEL_EFFICIENCY * (n - 1),
+                "speedup": speedup(n, preds[0]["particles"]),
                 "ceiling": n / imbalance[n] if n in imbalance else None,
             }
         )

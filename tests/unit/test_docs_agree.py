@@ -16,11 +16,7 @@ import pytest
 import yaml
 from cathode_dem import config as config_mod
 from cathode_dem.simulate import materials
-
-try:  # the prediction's throughput: simulate/cost.py (formerly runplan)
-    from cathode_dem.simulate.cost import PARTICLE_STEPS_PER_SECOND
-except ImportError:  # pragma: no cover
-    from cathode_dem.simulate.runplan import PARTICLE_STEPS_PER_SECOND
+from cathode_dem.simulate.cost import RATE_BY_DIVISOR
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"
@@ -234,7 +230,7 @@ def test_throughput_the_prediction_assumes(model_text):
     text = section(model_text, "Cost")
     rate = re.compile(r"(\d\.\d+e\d+)\s+(?:particle-steps per second|per core)")
     stated = {float(v) for v in rate.findall(text)}
-    assert stated == {PARTICLE_STEPS_PER_SECOND}
+    assert stated == set(RATE_BY_DIVISOR.values())
 
 
 def test_rule_all_and_speed_cases(model_text, presets):

@@ -19,11 +19,57 @@ from cathode_dem.io import read_json
 #: at a fill of 0.57), and the shared machine varies by ~30 % from night to night.
 PARTICLE_STEPS_PER_SECOND = 1.4e6
 
-#: What each rank beyond the first adds to a case's throughput: case E alone on both cores
-#: ran 1.31-1.38 times faster on 2 ranks than on 1 (docs/notes, 2026-12-24, case E's first
-#: segments). From 16 ranks up the static processor grid alone caps it near 1/2.4
-#: (docs/notes, 2026-12-24, the study's screw length), so 0.35 is kept for every count.
-PARALLEL_EFFICIENCY = 0.35
+#: Single-core throughput by stiffness divisor, each measured on a flowing state: at
+#: D = 1e6, ``PARTICLE_STEPS_PER_SECOND`` (the study's screw length at D = 1e6 ran at
+#: 1.36e6 on a quiet core); at the paper preset's D = 1000, 1.73e6 on the study's screw
+#: length after 0.2 revolution continued at the paper preset's moduli, time step and
+#: skin (``bench/paper_throughput.py``, 2026-12-25, quiet machine; 4.9 against 6.8
+#: neighbours per particle and 25 against 137 neighbour builds in 2508 steps). A plan
+#: takes the rate measured at the divisor nearest to its own (in log).
+RATE_BY_DIVISOR = {1e6: PARTICLE_STEPS_PER_SECOND, 1e3: 1.73e6}
+
+#: What each rank beyond the first adds to a case's throughput, by the case's particles
+#: (a plan takes the count nearest to its own, in log): the default's case E (6.2e4)
+#: alone on both cores ran 1.31-1.38 times faster on 2 ranks than on 1 (docs/notes,
+#: 2026-12-24, case E's first segments); the study's screw length (2.35e5) 1.94-1.96
+#: times on a quiet machine, at either physics (``bench/paper_throughput.py``).
+EFFICIENCY_BY_PARTICLES = {6.2e4: 0.35, 2.35e5: 0.95}
+
+#: The fullest brick over the mean of ``processors 1 1 N`` on the study's screw length
+#: after 0.1 revolution, from positions (docs/notes, 2026-12-24, the study's screw
+#: length). LIGGGHTS here has no load balancing, so ``N`` over it caps the speed-up.
+IMBALANCE = {1: 1.0, 2: 1.04, 16: 2.26, 32: 2.38, 64: 2.39, 128: 2.43}
+
+
+def _nearest_in_log(table: dict[float, float], value: float) -> float:
+    return table[min(table, key=lambda k: abs(math.log(k / value)))]
+
+
+def single_core_rate(plan: dict) -> float:
+    """Particle-steps per second of one core, measured at the plan's stiffness divisor."""
+    return _nearest_in_log(RATE_BY_DIVISOR, plan["reductions"]["stiffness_divisor"])
+
+
+def imbalance(ranks: int) -> float:
+    """``IMBALANCE`` at ``ranks``, linear in log ranks between the counts measured (the
+    largest beyond them)."""
+    counts = sorted(IMBALANCE)
+    if ranks >= counts[-1]:
+        return IMBALANCE[counts[-1]]
+    upper = next(n for n in counts if n >= ranks)
+    lower = max(n for n in counts if n <= ranks)
+    if upper == lower:
+        return IMBALANCE[upper]
+    f = math.log(ranks / lower) / math.log(upper / lower)
+    return IMBALANCE[lower] + f * (IMBALANCE[upper] - IMBALANCE[lower])
+
+
+def speedup(ranks: int, particles: float) -> float:
+    """A case's speed-up on ``ranks``: each rank beyond the first adds the efficiency
+    measured nearest its particle count, at most ``ranks`` over the grid's imbalance."""
+    linear = 1 + _nearest_in_log(EFFICIENCY_BY_PARTICLES, particles) * (ranks - 1)
+    return min(linear, ranks / imbalance(ranks))
+
 
 #: Resident memory of LIGGGHTS per particle a rank holds (its own and its ghosts): 312 MB
 #: for the study's 2.2e5-particle packed start on one rank, 200-205 MB per rank for
@@ -44,13 +90,13 @@ DRIVER_MB = 400.0
 MEMORY_MARGIN = 1.5
 
 
-def estimate_cost(plan: dict, particle_steps_per_second: float = PARTICLE_STEPS_PER_SECOND) -> dict:
+def estimate_cost(plan: dict) -> dict:
     """Predicted cost of a case at its maximum length, and its cluster request.
 
     The particle count is what the modelled free volume, the flood feed's layer in the
     throat and the filament tube hold at the feed packing; the throughput is the
-    measured single-core rate of this contact model, shared by the ranks at
-    ``PARALLEL_EFFICIENCY``. Returns the particles (and their parts), steps,
+    single-core rate measured at the plan's stiffness divisor (``single_core_rate``),
+    times the ranks' ``speedup``. Returns the particles (and their parts), steps,
     particle-steps and predicted seconds, and the request: runtime (minutes, with a
     margin) and memory (MB, ``memory_mb``).
     """
@@ -68,8 +114,8 @@ def estimate_cost(plan: dict, particle_steps_per_second: float = PARTICLE_STEPS_
     particles = sum(parts.values())
     steps = plan["max_segments"] * plan["segment_steps"]
     ranks = plan["mpi_ranks"]
-    speedup = 1 + PARALLEL_EFFICIENCY * (ranks - 1)
-    seconds = particles * steps / (particle_steps_per_second * speedup)
+    particle_steps_per_second = single_core_rate(plan)
+    seconds = particles * steps / (particle_steps_per_second * speedup(ranks, particles))
     return {
         "particles": particles,
         "particles_by_part": parts,
