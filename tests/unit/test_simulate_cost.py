@@ -13,7 +13,7 @@ PLAN = {
     "neighbor_skin": 2.5e-6,
 }
 PARTICLES = 2.2e5
-DRIVER_PEAK_MB = 294  # the Python driver while packing
+DRIVER_PEAK_MB = 309  # the Python driver while packing (294-309 MB measured)
 
 
 def _plan(grid: str) -> dict:

@@ -81,7 +81,7 @@ MB_PER_PARTICLE = 1.3e-3
 #: ~4900-particle plug.
 RANK_BASE_MB = 60.0
 
-#: The Python driver of a simulate job: 294 MB at its peak, packing the study's
+#: The Python driver of a simulate job: 294-309 MB at its peak, packing the study's
 #: 2.2e5-particle start.
 DRIVER_MB = 400.0
 
