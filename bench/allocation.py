@@ -12,17 +12,16 @@ import argparse
 
 from cathode_dem.cases.table import read_cases
 from cathode_dem.config import ROOT, deep_merge, preset_configs
-from cathode_dem.simulate.cost import IMBALANCE, speedup
+from cathode_dem.simulate.cost import imbalance, speedup
 
 RANKS = (16, 32, 64, 128)
 
 
-def allocation_rows(ranks: tuple[int, ...] = RANKS, imbalance: dict | None = None) -> list[dict]:
+def allocation_rows(ranks: tuple[int, ...] = RANKS) -> list[dict]:
     """Per rank count: each case's predicted days, the study's (every case at once) and its
     core-hours, the model's speed-up and the imbalance's ceiling on it."""
     from cathode_dem import budget
 
-    imbalance = IMBALANCE if imbalance is None else imbalance
     paper = preset_configs(ROOT)["paper"]
     rows = []
     for n in ranks:
@@ -37,7 +36,7 @@ def allocation_rows(ranks: tuple[int, ...] = RANKS, imbalance: dict | None = Non
                 "study_ranks": n * len(preds),
                 "core_hours": sum(p["hours"] * p["mpi_ranks"] for p in preds),
                 "speedup": speedup(n, preds[0]["particles"]),
-                "ceiling": n / imbalance[n] if n in imbalance else None,
+                "ceiling": n / imbalance(n),
             }
         )
     return rows
@@ -53,12 +52,11 @@ def markdown(rows: list[dict]) -> str:
     )
     lines = [head, "|" + "---|" * (len(cases) + 5)]
     for r in rows:
-        ceiling = f"{r['ceiling']:.1f}" if r["ceiling"] else "-"
         lines.append(
             f"| {r['ranks']} | "
             + " | ".join(f"{r['days'][c]:.0f} d" for c in cases)
             + f" | {r['study_days']:.0f} d on {r['study_ranks']} ranks | "
-            f"{r['core_hours']:.3g} | {r['speedup']:.1f} | {ceiling} |"
+            f"{r['core_hours']:.3g} | {r['speedup']:.1f} | {r['ceiling']:.1f} |"
         )
     return "\n".join(lines)
 

@@ -69,7 +69,7 @@ def prepare(restart: Path | None, steps_periods: int, quick: bool, tmp: Path) ->
         for stl in (rundir / "meshes").glob("*.stl"):
             shutil.copyfile(stl, work / "meshes" / stl.name)
         shutil.copyfile(restart, work / "state.restart")
-        first = _restart_step(rundir, restart)
+        first = restart_step(rundir, restart)
         variables = dict(resume=1, restart_in="state.restart")
         state = f"restart {restart.name} of {rundir.parent.name} ({rundir.parent}), step {first}"
         plan = read_json(rundir.parent / "plan.json")
@@ -99,7 +99,7 @@ def _segments(rundir: Path) -> list[dict]:
     return read_json(progress)["segments"] if progress.exists() else []
 
 
-def _restart_step(rundir: Path, restart: Path) -> int:
+def restart_step(rundir: Path, restart: Path) -> int:
     """The step a segment's restart was written at (its record in progress.json)."""
     for seg in _segments(rundir):
         if Path(seg["restart"]).name == restart.name:

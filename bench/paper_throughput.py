@@ -13,7 +13,7 @@ each on 1 and 2 ranks with the plan's grid ``1 1 N``:
 
 Switching to the stiffer moduli turns the run's overlaps into larger forces for the few
 contact times it takes them to relax (a few hundred of the paper's steps); the rows give
-the neighbour-list builds, neighbours per particle and particles lost so that a reader
+the neighbour-list builds, neighbours per particle and particles at start and end so that a reader
 sees what each rate was measured on. The rate (particle-steps per second of LIGGGHTS
 loop time) is what ``simulate/cost.py`` plans with; the ratio compares each variant with
 the run's own physics on one rank, measured in the same invocation. Run it on a quiet
@@ -32,16 +32,15 @@ import shutil
 import tempfile
 from pathlib import Path
 
-import yaml
 from cathode_dem.budget import dimension_model
-from cathode_dem.config import deep_merge
+from cathode_dem.config import preset_configs
 from cathode_dem.io import read_json
 from cathode_dem.simulate import runplan
 from cathode_dem.simulate.deck import render_deck
 from cathode_dem.startup import validate
 from common import ROOT, liggghts_version, row, write_result
 from dem import run_liggghts
-from neighbor import _restart_step, newest_restart
+from neighbor import newest_restart, restart_step
 
 #: The plan's keys that ``deck.physics_lines`` and the time-step check read.
 PHYSICS_KEYS = (
@@ -58,8 +57,7 @@ def paper_physics(plan: dict, root: Path = ROOT) -> dict:
     """The paper preset's physics keys for the plan's case (``config/paper.yaml``), and
     the run's feed inserting as often in simulated time (every insertion rebuilds the
     neighbour lists, so inserting as often in steps would overstate the rebuilds)."""
-    base = yaml.safe_load((root / "config/config.yaml").read_text())
-    config = deep_merge(base, yaml.safe_load((root / "config/paper.yaml").read_text()))
+    config = preset_configs(root)["paper"]
     case = next(c for c in validate(config) if c["case"] == plan["case"])
     paper = runplan.build_plan(config, case, dimension_model(config, root))
     steps_per_step = plan["dt"] / paper["dt"]
@@ -104,7 +102,7 @@ def run(args: argparse.Namespace) -> None:
     restart = args.restart.resolve()
     rundir = restart.parent.parent
     plan = read_json(rundir.parent / "plan.json")
-    first = _restart_step(rundir, restart)
+    first = restart_step(rundir, restart)
     own = {key: plan[key] for key in (*PHYSICS_KEYS, "feed")}
     physics = {"run's own physics": own, "paper preset's physics": paper_physics(plan)}
     period = plan["thermo_every"]
