@@ -26,6 +26,7 @@ from cathode_dem.invariance import (
     decks,
     meshes,
     report,
+    segments,
 )
 from cathode_dem.io import read_json
 from cathode_dem.simulate.materials import pair_map
@@ -92,7 +93,8 @@ def test_meshes_pass_the_project_checks_and_the_deck_is_the_projects(tmp_path) -
     config = preset_configs(ROOT)["default"]
     settings = configuration.run_settings(config, "low", "default")
     layout = {"box": [-1e-4, 1e-4, -1e-4, 1e-4, 8e-4, 1.2e-3], "meshes": ["barrel", "piston"]}
-    deck = decks.render_motion_deck(settings, layout, [("stroke", 10, -1e-3)], 5)
+    (stroke,) = segments.plan_segments([("stroke", 10, -1e-3)], None)
+    deck = decks.render_motion_deck(settings, layout, stroke, 5)
     assert (
         "pair_style gran model hertz tangential history cohesion sjkr rolling_friction cdt" in deck
     )

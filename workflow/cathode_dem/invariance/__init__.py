@@ -12,7 +12,8 @@ first-peak height), the study's "dense suspension flow" criterion (BC particles
 without contact, solid fractions) and the measured overlaps; ``check.compare``
 gives the relative differences and whether they are within ``check.TOLERANCE``.
 
-Stages (one LIGGGHTS process each; SI units, z up):
+Stages (SI units, z up; the motion runs in segments, one LIGGGHTS launch each from the
+restart of the one before, so that a killed run resumes, ``segments``):
 
 1. *insertion*: the premixed plug (number fractions from the formulation) is
    inserted loose (``insert/pack``, volume fraction ~0.3) in a tall barrel and the
@@ -44,8 +45,10 @@ Modules, in the order a check uses them:
   (``write_meshes``), and the simulation box;
 - ``decks``: the LIGGGHTS decks of the insertion and of the piston's phases, and
   the ``read_data`` file of a plug;
-- ``running``: LIGGGHTS in a run folder (``run_liggghts``) and stages 1 and 2
-  (``prepare_plug``);
+- ``segments``: a motion run cut in segments, their records and where a killed run
+  resumes;
+- ``running``: LIGGGHTS in a run folder (``run_liggghts``), a motion run in segments
+  (``run_motion``) and stages 1 and 2 (``prepare_plug``);
 - ``analysis``: the metrics of a state (``analyse``: solid fractions, overlaps,
   coordination, RDF) and the study's criterion (``criteria``);
 - ``check``: stage 3 for one preset (``run_one``), the comparison (``compare``),

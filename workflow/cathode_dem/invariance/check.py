@@ -29,15 +29,14 @@ from cathode_dem.invariance.configuration import (
     piston_speed,
     run_settings,
 )
-from cathode_dem.invariance.decks import render_motion_deck, write_data
+from cathode_dem.invariance.decks import write_data
 from cathode_dem.invariance.meshes import die_meshes, simulation_box, write_meshes
 from cathode_dem.invariance.running import (
     Progress,
-    fresh_run_folder,
     prepare_plug,
     progress_to_stderr,
     read_die_dump,
-    run_liggghts,
+    run_motion,
 )
 from cathode_dem.io import write_json
 from cathode_dem.vocabulary import stiffness_label
@@ -56,6 +55,7 @@ def schedule(settings: dict, protocol: Protocol, speed: float) -> dict:
     drive = thermo * math.ceil(drive / thermo)
     dump_every = thermo * max(1, drive // thermo // protocol.dump_points)
     return {
+        "segment_steps": thermo * protocol.segment_rows,
         "relax_steps": relax,
         "drive_steps": drive,
         "thermo_every": thermo,
@@ -81,7 +81,7 @@ def run_one(
     (``seed``: the plug's, for the analysis's Monte-Carlo points; ``stressed``: static
     meshes whose axial force is averaged like the piston's, in ``wall_forces``)."""
     die = protocol.die
-    workdir = fresh_run_folder(workdir)
+    workdir = Path(workdir)
     z_piston = plug["z_piston"]
     z_top = z_piston + protocol.barrel_above_piston
     sched = schedule(settings, protocol, speed)
@@ -102,23 +102,25 @@ def run_one(
         layout["box"],
         settings["materials"]["density"],
     )
-    (workdir / "in.deck").write_text(
-        render_motion_deck(
-            settings,
-            layout,
-            [("relaxation", sched["relax_steps"], 0.0), ("stroke", sched["drive_steps"], -speed)],
-            sched["thermo_every"],
-            ("stroke", sched["dump_every"]),
-            stressed,
-        )
-    )
     total = sched["relax_steps"] + sched["drive_steps"]
     label = f"{settings['preset']} ({stiffness_label(settings['reductions']['stiffness_divisor'])})"
     progress(
         f"[invariance] {label}: dt {settings['dt']:.3g} s, {sched['relax_steps']} relaxation + "
         f"{sched['drive_steps']} stroke steps"
     )
-    result = run_liggghts(workdir, label, total, progress, timeout)
+    result = run_motion(
+        settings,
+        layout,
+        [("relaxation", sched["relax_steps"], 0.0), ("stroke", sched["drive_steps"], -speed)],
+        sched["thermo_every"],
+        workdir,
+        label,
+        progress,
+        ("stroke", sched["dump_every"]),
+        stressed,
+        sched["segment_steps"],
+        timeout,
+    )
     final = read_die_dump(workdir / "dumps" / "final.dump")
     relaxed = read_die_dump(workdir / "dumps" / "relaxation.dump")
     metrics = analyse(final, settings, protocol, z_end, seed)
@@ -137,6 +139,7 @@ def run_one(
         "simulated_time": total * settings["dt"],
         "wall_time_s": result["wall_time_s"],
         "cpu_time_s": result["cpu_time_s"],
+        "segments": result["segments"],
         "particle_steps": result["particle_steps"],
         "particle_steps_per_cpu_s": result["particle_steps"] / max(result["cpu_time_s"], 1e-9),
         "particles": {

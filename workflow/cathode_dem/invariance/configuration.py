@@ -89,6 +89,9 @@ class Protocol:
     #: Radial gap between the piston disc and the barrel (below a BC radius).
     piston_clearance: float = 0.5e-6
     thermo_points: int = 40
+    #: A run is launched in segments of this many thermo rows, each from the restart of
+    #: the one before: a killed run loses at most one (a tenth of the full protocol's).
+    segment_rows: int = 4
     dump_points: int = 10
     monte_carlo_points: int = 200_000
     rdf_reference_points: int = 40_000

@@ -7,8 +7,10 @@ from pathlib import Path
 
 from cathode_dem.invariance.configuration import Protocol
 from cathode_dem.invariance.meshes import Z_OFFSET
+from cathode_dem.invariance.segments import Segment
 from cathode_dem.io import write_text
 from cathode_dem.simulate.deck import PAIR_STYLE, deck_number, physics_lines
+from cathode_dem.simulate.restarts import part_name
 from cathode_dem.vocabulary import ATOM_TYPES
 
 #: LIGGGHTS seeds of plug 0 (primes > 10000).
@@ -61,6 +63,19 @@ def _head(settings: dict, start: str) -> list[str]:
         "units si",
         "processors 1 1 1",
         start,
+        *physics_lines(settings),
+    ]
+
+
+def _resumed_head(settings: dict, restart: str) -> list[str]:
+    """Deck start from a restart file (it holds the box, the particles, their contacts and
+    the mesh fixes' state), then what it does not hold: materials and contact model."""
+    return [
+        "atom_modify map array",
+        "processors 1 1 1",
+        f"read_restart {restart}",
+        "newton off",
+        "communicate single vel yes",
         *physics_lines(settings),
     ]
 
@@ -146,34 +161,36 @@ def render_insertion_deck(settings: dict, protocol: Protocol, layout: dict, seed
 def render_motion_deck(
     settings: dict,
     layout: dict,
-    phases: list[tuple[str, int, float]],
+    segment: Segment,
     thermo_every: int,
     frames: tuple[str, int] | None = None,
     stressed: tuple[str, ...] = (),
 ) -> str:
-    """Read ``plug.data`` and run ``phases``: ``(name, steps, piston velocity)`` in turn
-    (velocity 0: piston at rest), each ending with ``dumps/<name>.dump``; the last state
-    is also ``dumps/final.dump``. ``frames = (name, every)`` dumps
-    ``dumps/frame_<step>.dump`` during that phase; the static meshes in ``stressed``
-    report their axial force."""
-    lines = _head(settings, "read_data plug.data")
+    """One segment of the piston's motion phases (``segments.plan_segments``): read
+    ``plug.data`` (the first) or the restart of the one before, run to its last step with
+    the piston at the phase's velocity (0: at rest), write its restart and, where it ends
+    a phase, ``dumps/<phase>.dump`` (the last also ``dumps/final.dump``), each under its
+    temporary name. ``frames = (phase, every)`` dumps ``dumps/frame_<step>.dump`` during
+    that phase; the static meshes in ``stressed`` report their axial force."""
+    restart_in = segment.restart_in
+    lines = (
+        _head(settings, "read_data plug.data")
+        if restart_in is None
+        else _resumed_head(settings, restart_in)
+    )
     lines += _walls(layout["meshes"], stressed)
     lines += _thermo(thermo_every, settings, stressed)
-    for name, steps, velocity in phases:
-        lines.append(f"# {name}")
-        if velocity:
-            lines.append(
-                f"fix move_{name} all move/mesh mesh piston linear 0.0 0.0 {deck_number(velocity)}"
-            )
-        if frames and frames[0] == name:
-            lines.append(f"dump frames all custom {frames[1]} dumps/frame_*.dump {DUMP_COLUMNS}")
-        lines.append(f"run {steps}")
-        if frames and frames[0] == name:
-            lines.append("undump frames")
-        if velocity:
-            lines.append(f"unfix move_{name}")
-        lines.append(f"write_dump all custom dumps/{name}.dump {DUMP_COLUMNS}")
-    lines.append(f"write_dump all custom dumps/final.dump {DUMP_COLUMNS}")
+    lines.append(f"# {segment.phase}: segment {segment.index + 1} of {segment.count}")
+    if segment.velocity:
+        # the same fix ID in every segment of the phase: a restart carries its motion on
+        lines.append(
+            f"fix move_{segment.phase} all move/mesh mesh piston linear 0.0 0.0 "
+            f"{deck_number(segment.velocity)}"
+        )
+    if frames and frames[0] == segment.phase:
+        lines.append(f"dump frames all custom {frames[1]} dumps/frame_*.dump {DUMP_COLUMNS}")
+    lines += [f"run {segment.end} upto", f"write_restart {part_name(segment.restart_out)}"]
+    lines += [f"write_dump all custom {part_name(name)} {DUMP_COLUMNS}" for name in segment.dumps]
     return "\n".join(lines) + "\n"
 
 

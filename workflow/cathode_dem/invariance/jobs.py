@@ -1,7 +1,8 @@
 """The reduction check as workflow jobs (rules/invariance.smk): one plug per cohesion set and
 seed, one piston run per plug, reduction and drive, and the comparison checks that assemble
-them. Every job writes its result atomically; its run folder is rebuilt from scratch, so a
-killed job is simply run again.
+them. Every job writes its result atomically. A plug's folder is rebuilt from scratch (a
+killed plug job is run again); a piston run resumes after its last finished segment
+(``segments``), so a run longer than a sitting finishes over several.
 
 Names (path parts of ``results/invariance/{protocol}/``):
 

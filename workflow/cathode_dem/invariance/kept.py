@@ -45,8 +45,8 @@ from cathode_dem.vocabulary import INVARIANCE_RESULTS
 #: Where the kept runs live, relative to the repository.
 KEPT_DIR = Path("resources") / "checks"
 #: Modules whose whole source makes or measures a run: the plug and piston decks, the die
-#: meshes, how LIGGGHTS runs, and the analysis of the last state (section, contacts, RDF,
-#: voxels and the transport solvers).
+#: meshes, how LIGGGHTS runs (in segments), and the analysis of the last state (section,
+#: contacts, RDF, voxels and the transport solvers).
 CODE_MODULES = (
     "cathode_dem.invariance.analysis",
     "cathode_dem.invariance.check",
@@ -54,6 +54,7 @@ CODE_MODULES = (
     "cathode_dem.invariance.decks",
     "cathode_dem.invariance.meshes",
     "cathode_dem.invariance.running",
+    "cathode_dem.invariance.segments",
     "cathode_dem.packing",
     "cathode_dem.properties.contacts",
     "cathode_dem.properties.electrode",
@@ -83,7 +84,7 @@ CODE_DEFINITIONS = (
     "cathode_dem.simulate.snapshots:read_dump",
 )
 #: Modules the run modules import whose effect enters the hash as data (the settings and
-#: keys) or not at all (files, names, mesh checks, VTK export).
+#: keys) or not at all (files, names, mesh checks, restart files' checks, VTK export).
 DATA_MODULES = (
     "cathode_dem.budget",
     "cathode_dem.cases.table",
@@ -92,6 +93,7 @@ DATA_MODULES = (
     "cathode_dem.geometry.meshcheck",
     "cathode_dem.io",
     "cathode_dem.simulate.materials",
+    "cathode_dem.simulate.restarts",
     "cathode_dem.simulate.runplan",
     "cathode_dem.vocabulary",
     "cathode_dem.vtk_export",

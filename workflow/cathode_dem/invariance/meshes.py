@@ -12,6 +12,7 @@ from cathode_dem.geometry.meshcheck import Mesh, check_mesh
 from cathode_dem.geometry.meshes import fan, grid_faces, oriented
 from cathode_dem.geometry.stl import stl_text
 from cathode_dem.invariance.configuration import Die
+from cathode_dem.io import write_text
 
 #: LIGGGHTS rejects a mesh whose coordinates span less than 1e-4 (all components
 #: together): the die exit sits at this height in LIGGGHTS's coordinates, and every
@@ -84,7 +85,7 @@ def write_meshes(meshes: dict[str, tuple[np.ndarray, np.ndarray]], outdir: Path)
         s = check_mesh(Mesh(name, pts, faces))
         stats[name] = {"triangles": len(faces), **{k: v for k, v in s.items() if k != "name"}}
         shifted = pts + np.array([0.0, 0.0, Z_OFFSET])
-        (outdir / f"{name}.stl").write_text(stl_text(name, shifted, faces))
+        write_text(outdir / f"{name}.stl", stl_text(name, shifted, faces))
     return stats
 
 

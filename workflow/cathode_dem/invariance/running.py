@@ -1,5 +1,6 @@
-"""Running LIGGGHTS (progress from its log, errors raised with its ERROR lines) and the
-plug's preparation (stages 1 and 2: insertion and compaction)."""
+"""Running LIGGGHTS (progress from its log, errors raised with its ERROR lines), a motion
+run in resumable segments, and the plug's preparation (stages 1 and 2: insertion and
+compaction)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cathode_dem.invariance import segments
 from cathode_dem.invariance.analysis import (
     AM_TYPE,
     BC_TYPE,
@@ -35,6 +37,7 @@ from cathode_dem.invariance.meshes import (
     write_meshes,
 )
 from cathode_dem.simulate import liggghts_log
+from cathode_dem.simulate.restarts import part_name
 from cathode_dem.simulate.snapshots import read_dump
 
 #: Where progress lines go: one call per line.
@@ -60,18 +63,22 @@ def run_liggghts(
     progress: Progress = progress_to_stderr,
     timeout: float | None = None,
     expect: str = "dumps/final.dump",
+    log: str = "log.liggghts",
+    first_step: int = 0,
 ) -> dict:
-    """Run ``liggghts -in in.deck`` in ``workdir``; a progress line per thermo row (at most
-    every 2 s); raise ``RuntimeError`` with LIGGGHTS's ERROR lines on failure (non-zero
-    exit or no ``expect`` file)."""
+    """Run ``liggghts -in in.deck`` in ``workdir`` (its log to ``log``); a progress line per
+    thermo row (at most every 5 s; ``first_step``: where a run resumed from a restart
+    starts, for the time left); raise ``RuntimeError`` with LIGGGHTS's ERROR lines on
+    failure (non-zero exit or no ``expect`` file)."""
     exe = shutil.which("liggghts")
     if exe is None:
         raise FileNotFoundError("liggghts is not on PATH")
     env = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
-    cmd = [exe, "-in", "in.deck", "-log", "log.liggghts", "-echo", "none"]
+    cmd = [exe, "-in", "in.deck", "-log", log, "-echo", "none"]
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.monotonic()
-    screen_path, log_path = workdir / "screen.txt", workdir / "log.liggghts"
+    log_path = workdir / log
+    screen_path = log_path.with_suffix(".screen")
     log_path.unlink(missing_ok=True)
     with open(screen_path, "w") as screen:
         proc = subprocess.Popen(cmd, cwd=workdir, stdout=screen, stderr=subprocess.STDOUT, env=env)
@@ -96,7 +103,8 @@ def run_liggghts(
                             if elapsed - last >= 5.0 or step >= total_steps:
                                 last = elapsed
                                 share = step / max(total_steps, 1)
-                                left = elapsed * (1 - share) / share if share > 0 else None
+                                done = step - first_step
+                                left = elapsed * (total_steps - step) / done if done > 0 else None
                                 atoms = parts[header.index("Atoms")] if "Atoms" in header else "?"
                                 progress(
                                     f"[invariance] {label}: step {step}/{total_steps} "
@@ -121,22 +129,63 @@ def run_liggghts(
         errors = liggghts_log.liggghts_errors(log_text, liggghts_log.read_log(screen_path))
         raise RuntimeError(
             f"{label}: LIGGGHTS failed (exit code {code}): "
-            + ("; ".join(errors) or "no ERROR line, see screen.txt")
+            + ("; ".join(errors) or f"no ERROR line, see {screen_path.name}")
             + f"\n  run folder: {workdir}"
         )
     thermo = liggghts_log.thermo_by_header(log_text)
-    particle_steps = sum(
-        0.5 * (a["Atoms"] + b["Atoms"]) * (b["Step"] - a["Step"])
-        for a, b in zip(thermo[:-1], thermo[1:], strict=True)
-        if b["Step"] > a["Step"]
-    )
     return {
         "wall_time_s": wall,
         "cpu_time_s": cpu,
         "thermo": thermo,
-        "particle_steps": float(particle_steps),
+        "particle_steps": segments.particle_steps(thermo),
         "warnings": liggghts_log.liggghts_warnings(log_text)[:20],
     }
+
+
+def run_motion(
+    settings: dict,
+    layout: dict,
+    phases: list[tuple[str, int, float]],
+    thermo_every: int,
+    workdir: Path,
+    label: str,
+    progress: Progress = progress_to_stderr,
+    frames: tuple[str, int] | None = None,
+    stressed: tuple[str, ...] = (),
+    segment_steps: int | None = None,
+    timeout: float | None = None,
+) -> dict:
+    """The piston's ``phases`` on ``workdir/plug.data`` (meshes in ``workdir/meshes``), in
+    segments of ``segment_steps`` (None: one per phase), continuing after the segments a
+    killed call with the same decks finished (``segments``); ``timeout`` is per launch.
+    Returns the run's times, thermo rows and particle-steps over all its segments."""
+    workdir = Path(workdir)
+    plan = segments.plan_segments(phases, segment_steps)
+    decks = [
+        render_motion_deck(settings, layout, seg, thermo_every, frames, stressed) for seg in plan
+    ]
+    fp = segments.fingerprint(decks, workdir)
+    done = segments.resume_point(workdir, fp)
+    total, resumed = plan[-1].end, len(done)
+    if done:
+        progress(
+            f"[invariance] {label}: resuming after segment {len(done)} of {len(plan)} "
+            f"(step {plan[len(done) - 1].end} of {total})"
+        )
+    for seg, deck in list(zip(plan, decks, strict=True))[resumed:]:
+        (workdir / "in.deck").write_text(deck)
+        run = run_liggghts(
+            workdir,
+            label if len(plan) == 1 else f"{label}, segment {seg.index + 1}/{seg.count}",
+            total,
+            progress,
+            timeout,
+            expect=part_name(seg.restart_out),
+            log=f"logs/segment_{seg.index:03d}.log",
+            first_step=seg.start,
+        )
+        segments.record_segment(workdir, fp, done, seg, run)
+    return segments.combined(done, len(plan) - resumed)
 
 
 def fresh_run_folder(workdir: Path) -> Path:
@@ -205,15 +254,20 @@ def prepare_plug(
     compact = fresh_run_folder(workdir / "compaction")
     shutil.copytree(workdir / "meshes", compact / "meshes")
     write_data(compact / "plug.data", inserted, layout["box"], settings["materials"]["density"])
-    (compact / "in.deck").write_text(
-        render_motion_deck(settings, layout, phases, max(1, total // protocol.thermo_points))
-    )
     progress(
         f"[invariance] {label}: {len(inserted['id'])} particles, compacting to "
         f"{protocol.packing_fraction} at {1e3 * fast:.3g} mm/s, unloading by "
         f"{1e6 * protocol.unload:.2g} um, resting ({total} steps)"
     )
-    compact_run = run_liggghts(compact, label + ", compaction", total, progress)
+    compact_run = run_motion(
+        settings,
+        layout,
+        phases,
+        max(1, total // protocol.thermo_points),
+        compact,
+        label + ", compaction",
+        progress,
+    )
     plug = read_die_dump(compact / "dumps" / "final.dump")
     if len(plug["id"]) != len(inserted["id"]):
         raise RuntimeError(f"{label}: {len(inserted['id']) - len(plug['id'])} particles lost")
