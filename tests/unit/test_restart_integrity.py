@@ -183,3 +183,11 @@ def test_the_fingerprint_ignores_the_rank_count_and_nothing_else(tmp_path):
     assert restarts.fingerprint(deck.replace("2.5e-06", "5e-06"), tmp_path) != same
     (tmp_path / "barrel.stl").write_text("solid barrel\n\nendsolid barrel\n")
     assert restarts.fingerprint(deck, tmp_path) != same
+
+
+def test_the_restart_liggghts_forces_when_stopped_is_deleted(case):
+    forced = case.workdir / "restart_forced_liggghts_54520.data"
+    forced.write_bytes(_restart_bytes((3,)))
+    progress = case.prepare()
+    assert not forced.exists()
+    assert len(progress["segments"]) == 3 and _restart_of(case, 2).exists()  # resumed as before

@@ -51,6 +51,9 @@ from cathode_dem.simulate import (
 log = logging.getLogger(__name__)
 DECK_NAME = "in.liggghts"
 SET_ASIDE = "restart/set-aside"
+#: What LIGGGHTS writes when a signal stops it (~a restart's size): a run resumes from its
+#: segments' checked restarts instead.
+FORCED_RESTARTS = "restart_forced_liggghts_*.data"
 
 
 class SimulationError(RuntimeError):
@@ -122,6 +125,9 @@ class CaseRun:
             (self.workdir / sub).mkdir(exist_ok=True)
             for part in (self.workdir / sub).glob(".*.part"):  # of a segment that never ended
                 part.unlink()
+        for forced in self.workdir.glob(FORCED_RESTARTS):
+            log.info("deleting %s: LIGGGHTS wrote it when stopped; never read", forced.name)
+            forced.unlink()
         (self.workdir / DECK_NAME).write_text(self.deck_text)
         fp = restarts.fingerprint(self.deck_text, mesh_dir)
         if self.progress_path.exists():
