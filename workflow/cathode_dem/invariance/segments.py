@@ -28,8 +28,6 @@ from cathode_dem.simulate import restarts
 PROGRESS_FILE = "segments.json"
 #: What a new run (other decks, meshes or plug) clears in the run folder.
 OUTPUT_DIRS = ("dumps", "restart", "logs")
-#: Restart files kept: the one to resume from and its predecessor.
-RESTARTS_KEPT = 2
 
 
 @dataclass(frozen=True)
@@ -119,16 +117,13 @@ def resume_point(workdir: Path, fp: str) -> list[dict]:
         path.unlink(missing_ok=True)
         for sub in OUTPUT_DIRS:
             shutil.rmtree(Path(workdir) / sub, ignore_errors=True)
-    for sub in OUTPUT_DIRS:
-        (Path(workdir) / sub).mkdir(parents=True, exist_ok=True)
-        for part in (Path(workdir) / sub).glob(".*.part"):  # of a launch that never ended
-            part.unlink()
+    restarts.clear_parts(workdir, OUTPUT_DIRS)
     return done
 
 
 def record_segment(workdir: Path, fp: str, done: list[dict], segment: Segment, run: dict) -> None:
     """Check the segment's restart, publish its restart and dumps, append its record to
-    ``segments.json`` and delete restarts older than ``RESTARTS_KEPT``."""
+    ``segments.json`` and delete all but the newest restarts (``restarts.prune``)."""
     workdir = Path(workdir)
     part = restarts.part_name(segment.restart_out)
     defect = restarts.restart_defect(workdir / part)
@@ -152,8 +147,7 @@ def record_segment(workdir: Path, fp: str, done: list[dict], segment: Segment, r
         }
     )
     write_json(workdir / PROGRESS_FILE, {"fingerprint": fp, "segments": done})
-    for old in done[:-RESTARTS_KEPT]:
-        (workdir / old["restart"]).unlink(missing_ok=True)
+    restarts.prune(workdir, done)
 
 
 def particle_steps(thermo: list[dict]) -> float:

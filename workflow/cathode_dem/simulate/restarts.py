@@ -25,6 +25,8 @@ _RESTART_TEXT_FLAGS = {0, 4, 22}  # VERSION, UNITS, ATOM_STYLE
 _RESTART_BIGINT_FLAGS = {5, 23, 25, 28, 31, 34}  # NTIMESTEP, NATOMS, NBONDS, ...
 _RESTART_DOUBLE_FLAGS = range(37, 52)
 _RESTART_NATOMS, _RESTART_NPROCS, _RESTART_BIGINT_SIZE = 23, 7, 3
+#: Restart files a segmented run keeps: the one to resume from and its predecessor.
+RESTARTS_KEPT = 2
 
 
 def file_digest(path: Path) -> tuple[int, str]:
@@ -177,6 +179,21 @@ def part_name(name: str) -> str:
     """The temporary name LIGGGHTS writes ``name`` under (hidden, beside it)."""
     path = Path(name)
     return str(path.with_name(f".{path.name}.part"))
+
+
+def clear_parts(workdir: Path, subdirs: tuple[str, ...]) -> None:
+    """Create ``subdirs`` of ``workdir`` and delete the temporary files (``part_name``) a
+    segment that never ended left in them."""
+    for sub in subdirs:
+        (Path(workdir) / sub).mkdir(parents=True, exist_ok=True)
+        for part in (Path(workdir) / sub).glob(".*.part"):
+            part.unlink()
+
+
+def prune(workdir: Path, records: list[dict]) -> None:
+    """Delete the restart files of all but the newest ``RESTARTS_KEPT`` segment records."""
+    for old in records[:-RESTARTS_KEPT]:
+        (Path(workdir) / old["restart"]).unlink(missing_ok=True)
 
 
 def publish(workdir: Path, part: str, final: str) -> tuple[int, str]:

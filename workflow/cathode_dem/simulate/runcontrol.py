@@ -51,6 +51,8 @@ from cathode_dem.simulate import (
 log = logging.getLogger(__name__)
 DECK_NAME = "in.liggghts"
 SET_ASIDE = "restart/set-aside"
+#: The folders a segment writes into.
+OUTPUT_DIRS = ("restart", "dumps", "logs")
 #: What LIGGGHTS writes when a signal stops it (~a restart's size): a run resumes from its
 #: segments' checked restarts instead.
 FORCED_RESTARTS = "restart_forced_liggghts_*.data"
@@ -121,10 +123,7 @@ class CaseRun:
             dst = mesh_dir / f"{name}.stl"
             if not dst.exists() or dst.read_bytes() != src.read_bytes():
                 shutil.copyfile(src, dst)
-        for sub in ("restart", "dumps", "logs"):
-            (self.workdir / sub).mkdir(exist_ok=True)
-            for part in (self.workdir / sub).glob(".*.part"):  # of a segment that never ended
-                part.unlink()
+        restarts.clear_parts(self.workdir, OUTPUT_DIRS)
         for forced in self.workdir.glob(FORCED_RESTARTS):
             log.info("deleting %s: LIGGGHTS wrote it when stopped; never read", forced.name)
             forced.unlink()
@@ -154,7 +153,7 @@ class CaseRun:
                 write_json(self.progress_path, progress)
                 return progress
             log.info("deck or meshes changed since the previous run: starting over")
-        for sub in ("restart", "dumps", "logs"):
+        for sub in OUTPUT_DIRS:
             for f in (self.workdir / sub).iterdir():
                 if f.is_file():
                     f.unlink()
@@ -317,9 +316,7 @@ class CaseRun:
         }
         progress["segments"].append(record)
         write_json(self.progress_path, progress)
-        # keep the two newest restart files: the one to resume from and its predecessor
-        for old in progress["segments"][:-2]:
-            (self.workdir / old["restart"]).unlink(missing_ok=True)
+        restarts.prune(self.workdir, progress["segments"])
         return result
 
     # -- the whole case ----------------------------------------------------
