@@ -5,139 +5,226 @@
 # Written by `python -m cathode_dem.invariance.record <check json>`; do not edit by hand.
 cohesion:
   command: snakemake --cores 2 results/invariance/full/check_cohesion.json
-  date: 2026-12-18 19:56 UTC
+  date: 2026-12-25 14:00 UTC
   difference: high minus low (cohesion)
   divisors:
     '10000':
       am_am_rdf_peak:
-        difference: -0.04575683447761669
-        reason: study-reduction difference within 2 spreads of zero
-        spread: 0.43294204076838283
-        study_difference: 0.008882736637278121
-        study_spread: 0.33939850122431464
-        verdict: undecided
+        difference: -0.046680195630110166
+        reason: sign differs from the study's
+        spread: 0.1589624679974002
+        study_difference: 0.34991516510758425
+        study_spread: 0.16991488593111456
+        verdict: not kept
       bc_bc_coordination:
-        difference: 0.4893958887499439
+        difference: 0.5003446182143367
         reason: same sign, within a factor 2
-        spread: 0.06707850555752964
-        study_difference: 0.615682803950389
-        study_spread: 0.05986523489585763
+        spread: 0.041362839882985954
+        study_difference: 0.675268217146729
+        study_spread: 0.05428059844794875
+        verdict: kept
+      effective_diffusivity:
+        difference: 0.1462712352661773
+        reason: sign differs from the study's
+        spread: 0.015431598347148525
+        study_difference: -0.12985326151969867
+        study_spread: 0.026591105338310175
+        verdict: not kept
+      electrical_conductivity:
+        difference: 0.01461592893001459
+        reason: same sign, within a factor 2
+        spread: 0.004013170158138556
+        study_difference: 0.022215692689523153
+        study_spread: 0.0032969862084372597
         verdict: kept
       porosity:
-        difference: 0.10719528922125154
+        difference: 0.11121625789899037
         reason: sign differs from the study's
-        spread: 0.00706233037599282
-        study_difference: -0.07634362142181816
-        study_spread: 0.031974507124056945
+        spread: 0.013675746441320403
+        study_difference: -0.10252016438706568
+        study_spread: 0.02285467074970802
         verdict: not kept
       solid_percolating_fraction:
-        difference: -0.005151400708552911
+        difference: -0.01756297196284018
+        reason: study-reduction difference within 2 spreads of zero
+        spread: 0.009409820754670844
+        study_difference: 9.790719533331327e-06
+        study_spread: 0.00047843988318683583
+        verdict: undecided
+      tortuosity_factor:
+        difference: -0.23578854981730468
         reason: sign differs from the study's
-        spread: 0.0035035261559537706
-        study_difference: 0.0006976337173534297
-        study_spread: 0.0002525648636347534
+        spread: 0.027851282906797836
+        study_difference: 0.22918404846977758
+        study_spread: 0.032029550451554555
         verdict: not kept
     '100000':
       am_am_rdf_peak:
-        difference: -0.4708127395247774
-        reason: study-reduction difference within 2 spreads of zero
-        spread: 0.4243013726150731
-        study_difference: 0.008882736637278121
-        study_spread: 0.33939850122431464
-        verdict: undecided
+        difference: 0.10759907052483397
+        reason: less than 1/2 of the study's
+        spread: 0.22697049847386083
+        study_difference: 0.34991516510758425
+        study_spread: 0.16991488593111456
+        verdict: not kept
       bc_bc_coordination:
-        difference: 0.41157879374046047
+        difference: 0.4134729969416968
         reason: same sign, within a factor 2
-        spread: 0.09125855221425831
-        study_difference: 0.615682803950389
-        study_spread: 0.05986523489585763
+        spread: 0.037249813614791225
+        study_difference: 0.675268217146729
+        study_spread: 0.05428059844794875
+        verdict: kept
+      effective_diffusivity:
+        difference: 0.06269653407342657
+        reason: sign differs from the study's
+        spread: 0.004197632846066546
+        study_difference: -0.12985326151969867
+        study_spread: 0.026591105338310175
+        verdict: not kept
+      electrical_conductivity:
+        difference: 0.02106896588589227
+        reason: same sign, within a factor 2
+        spread: 0.0036075543169326032
+        study_difference: 0.022215692689523153
+        study_spread: 0.0032969862084372597
         verdict: kept
       porosity:
-        difference: 0.0689309904355011
+        difference: 0.057624472600312004
         reason: sign differs from the study's
-        spread: 0.0039034656465948086
-        study_difference: -0.07634362142181816
-        study_spread: 0.031974507124056945
+        spread: 0.0030603290156216247
+        study_difference: -0.10252016438706568
+        study_spread: 0.02285467074970802
         verdict: not kept
       solid_percolating_fraction:
-        difference: 0.00029800435403726233
-        reason: less than 1/2 of the study's
-        spread: 0.00019795285140095136
-        study_difference: 0.0006976337173534297
-        study_spread: 0.0002525648636347534
+        difference: 0.00012401013903684532
+        reason: study-reduction difference within 2 spreads of zero
+        spread: 0.0003190116956827541
+        study_difference: 9.790719533331327e-06
+        study_spread: 0.00047843988318683583
+        verdict: undecided
+      tortuosity_factor:
+        difference: -0.1264755481360964
+        reason: sign differs from the study's
+        spread: 0.008552592635040861
+        study_difference: 0.22918404846977758
+        study_spread: 0.032029550451554555
         verdict: not kept
     1e+06:
       am_am_rdf_peak:
-        difference: -0.5449210805492135
-        reason: study-reduction difference within 2 spreads of zero
-        spread: 0.31439470259506624
-        study_difference: 0.008882736637278121
-        study_spread: 0.33939850122431464
-        verdict: undecided
-      bc_bc_coordination:
-        difference: 0.16023126423234046
-        reason: less than 1/2 of the study's
-        spread: 0.06138966821376198
-        study_difference: 0.615682803950389
-        study_spread: 0.05986523489585763
-        verdict: not kept
-      porosity:
-        difference: 0.040178348953939236
+        difference: -0.39277219720031153
         reason: sign differs from the study's
-        spread: 0.0023833548040425095
-        study_difference: -0.07634362142181816
-        study_spread: 0.031974507124056945
+        spread: 0.13591281408215314
+        study_difference: 0.34991516510758425
+        study_spread: 0.16991488593111456
+        verdict: not kept
+      bc_bc_coordination:
+        difference: 0.2451036126196895
+        reason: less than 1/2 of the study's
+        spread: 0.06338827556445191
+        study_difference: 0.675268217146729
+        study_spread: 0.05428059844794875
+        verdict: not kept
+      effective_diffusivity:
+        difference: 0.030647202949038554
+        reason: sign differs from the study's
+        spread: 0.004029344012674736
+        study_difference: -0.12985326151969867
+        study_spread: 0.026591105338310175
+        verdict: not kept
+      electrical_conductivity:
+        difference: 0.0177687788630191
+        reason: same sign, within a factor 2
+        spread: 0.003630476711659967
+        study_difference: 0.022215692689523153
+        study_spread: 0.0032969862084372597
+        verdict: kept
+      porosity:
+        difference: 0.039337363450477225
+        reason: sign differs from the study's
+        spread: 0.00263878058002796
+        study_difference: -0.10252016438706568
+        study_spread: 0.02285467074970802
         verdict: not kept
       solid_percolating_fraction:
-        difference: 0.00040599481199043996
-        reason: same sign, within a factor 2
-        spread: 0.00011024446123748841
-        study_difference: 0.0006976337173534297
-        study_spread: 0.0002525648636347534
-        verdict: kept
+        difference: 0.00031218512226294237
+        reason: study-reduction difference within 2 spreads of zero
+        spread: 0.00016289483865570797
+        study_difference: 9.790719533331327e-06
+        study_spread: 0.00047843988318683583
+        verdict: undecided
+      tortuosity_factor:
+        difference: -0.06141178303005024
+        reason: sign differs from the study's
+        spread: 0.014972808951714017
+        study_difference: 0.22918404846977758
+        study_spread: 0.032029550451554555
+        verdict: not kept
     '30000':
       am_am_rdf_peak:
-        difference: 0.12333073906365533
-        reason: study-reduction difference within 2 spreads of zero
-        spread: 0.23485331074946816
-        study_difference: 0.008882736637278121
-        study_spread: 0.33939850122431464
-        verdict: undecided
-      bc_bc_coordination:
-        difference: 0.42628266555190386
+        difference: 0.2045873280417223
         reason: same sign, within a factor 2
-        spread: 0.021709546336806034
-        study_difference: 0.615682803950389
-        study_spread: 0.05986523489585763
+        spread: 0.2912182260950758
+        study_difference: 0.34991516510758425
+        study_spread: 0.16991488593111456
+        verdict: kept
+      bc_bc_coordination:
+        difference: 0.42514606165464075
+        reason: same sign, within a factor 2
+        spread: 0.047405581113673524
+        study_difference: 0.675268217146729
+        study_spread: 0.05428059844794875
+        verdict: kept
+      effective_diffusivity:
+        difference: 0.09725010240485643
+        reason: sign differs from the study's
+        spread: 0.008010691470396066
+        study_difference: -0.12985326151969867
+        study_spread: 0.026591105338310175
+        verdict: not kept
+      electrical_conductivity:
+        difference: 0.015348616479793718
+        reason: same sign, within a factor 2
+        spread: 0.002756472854257273
+        study_difference: 0.022215692689523153
+        study_spread: 0.0032969862084372597
         verdict: kept
       porosity:
-        difference: 0.08565110004234289
+        difference: 0.07930932952777481
         reason: sign differs from the study's
-        spread: 0.0035138817275052825
-        study_difference: -0.07634362142181816
-        study_spread: 0.031974507124056945
+        spread: 0.004629546588302765
+        study_difference: -0.10252016438706568
+        study_spread: 0.02285467074970802
         verdict: not kept
       solid_percolating_fraction:
-        difference: 0.00020787284568601905
-        reason: less than 1/2 of the study's
-        spread: 0.0003960167757249654
-        study_difference: 0.0006976337173534297
-        study_spread: 0.0002525648636347534
+        difference: 0.001477106809545048
+        reason: study-reduction difference within 2 spreads of zero
+        spread: 0.0002842295941675025
+        study_difference: 9.790719533331327e-06
+        study_spread: 0.00047843988318683583
+        verdict: undecided
+      tortuosity_factor:
+        difference: -0.17466353327171436
+        reason: sign differs from the study's
+        spread: 0.012816447887541993
+        study_difference: 0.22918404846977758
+        study_spread: 0.032029550451554555
         verdict: not kept
   largest_kept_divisor:
-    am_am_rdf_peak: null
+    am_am_rdf_peak: 30000.0
     bc_bc_coordination: 100000.0
+    effective_diffusivity: null
+    electrical_conductivity: 1000000.0
     porosity: null
-    solid_percolating_fraction: 1000000.0
+    solid_percolating_fraction: null
+    tortuosity_factor: null
   machine:
     cores: 2
-    cpu: Intel(R) Xeon(R) Processor
+    cpu: AMD EPYC
     load_average:
-    - 1.01220703125
-    - 1.2841796875
-    - 2.3720703125
+    - 1.0244140625
+    - 1.36328125
+    - 1.72607421875
     memory_gib: 23.5
-    os: Linux-6.18.44-fc-v3296-x86_64-with-glibc2.36
+    os: Linux-7.3.0-fc-v793-x86_64-with-glibc2.36
     python: 3.11.7
   seeds:
   - 0
